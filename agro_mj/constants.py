@@ -1,0 +1,33 @@
+"""Names used across the package: MJCF bodies, joints, sites, actuators, sensors.
+
+One place for every string that ties Python to the MJCF (as mujoco_playground's
+`go1_constants.py`). Wheels are ordered ``fl fr rl rr`` everywhere.
+"""
+
+WHEELS = ("fl", "fr", "rl", "rr")
+FRONT_WHEELS = ("fl", "fr")
+REAR_WHEELS = ("rl", "rr")
+LEFT_WHEELS = ("fl", "rl")
+
+CHASSIS_BODY = "chassis"
+ROOT_JOINT = "root"
+IMU_SITE = "imu"
+CHASSIS_COLLISION_GEOM = "chassis_collision"
+FLOOR_GEOM = "floor"
+PART_GEOM_PREFIX = "part_"
+
+SUSPENSION = {w: f"susp_{w}" for w in WHEELS}  # body and slide joint
+STEER = {w: f"steer_{w}" for w in FRONT_WHEELS}  # body, hinge and position servo
+WHEEL = {w: f"wheel_{w}" for w in WHEELS}  # body, hinge, geom and centre site
+DRIVE_MOTOR = {w: f"drive_{w}" for w in WHEELS}
+BRAKE = {w: f"brake_{w}" for w in WHEELS}
+
+SENSOR_GYRO = "imu_gyro"
+SENSOR_ACCEL = "imu_accel"
+SENSOR_VELOCIMETER = "imu_vel"
+SENSOR_QUAT = "imu_quat"
+
+CAMERAS = ("chase", "side", "top", "wheel_fl")
+
+DEFAULT_VEHICLE = "hunter_se_paper"
+GRAVITY = 9.81

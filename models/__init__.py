@@ -1,0 +1,1 @@
+"""Robot models shipped as package data (MJCF, vehicle.toml, .tir); no code."""
