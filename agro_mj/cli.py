@@ -53,6 +53,21 @@ def vehicle_show(name: str) -> None:
         click.echo(f"  {quantity:<{width}}  {value}  {unit}")
 
 
+# --------------------------------------------------------------------------- terrain
+
+
+@main.group(invoke_without_command=True)
+@click.option("--list", "list_", is_flag=True, help="List the named terrain presets.")
+@click.pass_context
+def terrain(ctx: click.Context, list_: bool) -> None:
+    """Terrain presets (heightfields and soil maps); `terrain show NAME --png out.png` draws one."""
+    if list_ or ctx.invoked_subcommand is None:
+        from terrain.presets import list_presets
+
+        for name, description in list_presets():
+            click.echo(f"{name:<16} {description}")
+
+
 def _load_plugins() -> None:
     for ep in entry_points(group="agro_mj.cli"):
         ep.load()(main)

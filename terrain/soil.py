@@ -1,0 +1,213 @@
+"""Soil parameters (Bekker–Wong pressure–sinkage, Mohr–Coulomb shear, Janosi–Hanamoto
+shear displacement) and their closed-form laws.
+
+Units are SI throughout: ``kc`` in N/m^(n+1), ``kphi`` in N/m^(n+2), ``c`` in Pa,
+``phi`` in rad, ``K`` in m, ``k_unload`` in Pa/m. Preset values (n, kc, kphi, c, phi)
+are from J. Y. Wong, *Theory of Ground Vehicles* (Ch. 2, table of terrain values, as quoted in
+``shared/DESIGN.md``), converted from kN and kPa; see ``docs/terrain.md`` for the table and
+for where ``K`` and ``k_unload`` come from.
+
+For the numba hot path a soil is packed into a float64 array indexed by the module ints
+``S_N ... S_RIGID``; the ``*_k`` kernels take that packed array.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numba
+import numpy as np
+
+S_N = 0
+S_KC = 1
+S_KPHI = 2
+S_C = 3
+S_PHI = 4
+S_TANPHI = 5
+S_K = 6
+S_KU = 7
+S_RIGID = 8
+N_SOIL_PARAMS = 9
+
+
+class UnknownSoilError(KeyError, ValueError):
+    """A soil name that is not in :data:`SOILS`; the message lists the known names."""
+
+    def __str__(self) -> str:  # KeyError would print the repr of its argument
+        return str(self.args[0]) if self.args else ""
+
+
+@dataclass(frozen=True)
+class Soil:
+    """Bekker–Wong–Janosi soil.
+
+    Attributes: ``name``; ``n`` sinkage exponent [-]; ``kc`` cohesive modulus [N/m^(n+1)];
+    ``kphi`` frictional modulus [N/m^(n+2)]; ``c`` cohesion [Pa]; ``phi`` internal friction
+    angle [rad]; ``K`` Janosi–Hanamoto shear deformation modulus [m]; ``k_unload`` elastic
+    unloading/reloading stiffness [Pa/m] (Wong's k_u = k0 + Au·z_max taken as a constant);
+    ``rigid`` True for firm ground on which the tyre alone deflects.
+    """
+
+    name: str
+    n: float
+    kc: float
+    kphi: float
+    c: float
+    phi: float
+    K: float
+    k_unload: float
+    rigid: bool = False
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name in ("name", "rigid"):
+                continue
+            v = getattr(self, f.name)
+            try:
+                fv = float(v)
+            except (TypeError, ValueError):
+                raise ValueError(f"Soil {self.name!r}: {f.name}={v!r} is not a number") from None
+            if not math.isfinite(fv):
+                raise ValueError(f"Soil {self.name!r}: {f.name}={v!r} must be finite")
+            object.__setattr__(self, f.name, fv)
+        object.__setattr__(self, "rigid", bool(self.rigid))
+        if self.n <= 0.0:
+            raise ValueError(f"Soil {self.name!r}: n={self.n!r} must be > 0")
+        for key in ("kc", "kphi", "c", "k_unload"):
+            if getattr(self, key) < 0.0:
+                raise ValueError(f"Soil {self.name!r}: {key}={getattr(self, key)!r} must be >= 0")
+        if self.kc == 0.0 and self.kphi == 0.0:
+            raise ValueError(f"Soil {self.name!r}: kc={self.kc!r} and kphi={self.kphi!r} are both 0")
+        if not 0.0 <= self.phi < 0.5 * math.pi:
+            raise ValueError(
+                f"Soil {self.name!r}: phi={self.phi!r} rad ({math.degrees(self.phi):.3g} deg) "
+                "must be in [0, 90 deg)"
+            )
+        if self.K <= 0.0:
+            raise ValueError(f"Soil {self.name!r}: K={self.K!r} must be > 0")
+
+    @classmethod
+    def from_wong(cls, name: str, n: float, kc_kN: float, kphi_kN: float, c_kPa: float,
+                  phi_deg: float, K: float, k_unload: float, rigid: bool = False) -> "Soil":
+        """Build from the units of Wong's tables (kN/m^(n+1), kN/m^(n+2), kPa, degrees)."""
+        return cls(name, n, kc_kN * 1e3, kphi_kN * 1e3, c_kPa * 1e3, math.radians(phi_deg),
+                   K, k_unload, rigid)
+
+    @property
+    def packed(self) -> np.ndarray:
+        """Parameters as a float64 array of length ``N_SOIL_PARAMS`` (index with ``S_*``)."""
+        p = np.empty(N_SOIL_PARAMS)
+        p[S_N] = self.n
+        p[S_KC] = self.kc
+        p[S_KPHI] = self.kphi
+        p[S_C] = self.c
+        p[S_PHI] = self.phi
+        p[S_TANPHI] = math.tan(self.phi)
+        p[S_K] = self.K
+        p[S_KU] = self.k_unload
+        p[S_RIGID] = 1.0 if self.rigid else 0.0
+        return p
+
+
+# n, kc, kphi, c, phi: Wong, Theory of Ground Vehicles, Ch. 2. K and k_unload: docs/terrain.md.
+dry_sand = Soil.from_wong("dry_sand", 1.1, 0.99, 1528.43, 1.04, 28.0, K=0.025, k_unload=2.5e7)
+"""Dry sand (Wong, Theory of Ground Vehicles). K = 2.5 cm (loose sand, Wong §2.4)."""
+
+sandy_loam = Soil.from_wong("sandy_loam", 0.7, 5.27, 1515.04, 1.72, 29.0, K=0.015, k_unload=3.0e7)
+"""Sandy loam, 15 % moisture (Wong, Theory of Ground Vehicles). K = 1.5 cm."""
+
+clayey_soil = Soil.from_wong("clayey_soil", 0.5, 13.19, 692.15, 4.14, 13.0, K=0.01, k_unload=4.0e7)
+"""Clayey soil, 38 % moisture (Wong, Theory of Ground Vehicles). K = 1 cm."""
+
+heavy_clay = Soil.from_wong("heavy_clay", 0.13, 12.70, 1555.95, 68.95, 34.0, K=0.006, k_unload=2.0e8)
+"""Heavy clay, 25 % moisture (Wong, Theory of Ground Vehicles). K = 0.6 cm (clay at
+maximum compaction, Wong §2.4)."""
+
+snow = Soil.from_wong("snow", 1.6, 4.37, 196.72, 1.03, 19.7, K=0.025, k_unload=1.0e7)
+"""Snow (Wong, Theory of Ground Vehicles). K = 2.5 cm (fresh snow, Wong §2.4)."""
+
+hard = Soil("hard", n=1.0, kc=0.0, kphi=1.0e12, c=1.0e6, phi=math.radians(60.0), K=1.0e-3,
+            k_unload=1.0e12, rigid=True)
+"""Firm ground (asphalt, compacted track): not a Wong soil. Sinkage ~1e-7 m at 100 kPa,
+shear strength c·A + W·tan 60 deg far above any tyre's grip, so the tyre model limits."""
+
+SOILS: dict[str, Soil] = {s.name: s for s in (dry_sand, sandy_loam, clayey_soil, heavy_clay, snow, hard)}
+
+
+def get_soil(name: str) -> Soil:
+    """Preset soil by name; :class:`UnknownSoilError` lists the known names."""
+    try:
+        return SOILS[name]
+    except (KeyError, TypeError):
+        raise UnknownSoilError(f"unknown soil {name!r}; known soils: {', '.join(SOILS)}") from None
+
+
+# ----------------------------------------------------------------------------------------------
+# scalar laws shared by the kernels and the vectorised wrappers
+
+
+@numba.njit(cache=True)
+def _bekker(z, b, n, kc, kphi):
+    if z <= 0.0:
+        return 0.0
+    return (kc / b + kphi) * z ** n
+
+
+@numba.vectorize(cache=True)
+def _bekker_u(z, b, n, kc, kphi):
+    return _bekker(z, b, n, kc, kphi)
+
+
+@numba.njit(cache=True)
+def bekker_pressure_k(P, z, b):
+    """Bekker pressure p = (kc/b + kphi)·z^n [Pa] at sinkage z [m] under a plate of width b [m]
+    (0 for z <= 0); ``P`` is a packed soil."""
+    return _bekker(z, b, P[S_N], P[S_KC], P[S_KPHI])
+
+
+def bekker_pressure(soil: Soil, z, b):
+    """Bekker pressure p = (kc/b + kphi)·z^n [Pa], z [m] (clipped at 0), b plate width [m]."""
+    return _bekker_u(np.asarray(z, float), np.asarray(b, float), soil.n, soil.kc, soil.kphi)
+
+
+def rigid_wheel_sinkage(soil: Soil, load, diameter, width):
+    """Static sinkage [m] of a rigid wheel (Bekker, small sinkage):
+    z0 = [3W / ((3-n)(kc + b·kphi)·sqrt(D))]^(2/(2n+1)); load W [N], diameter D [m], width b [m]."""
+    load, diameter, width = (np.asarray(a, float) for a in (load, diameter, width))
+    n = soil.n
+    if n >= 3.0:
+        raise ValueError(f"rigid_wheel_sinkage needs n < 3; soil {soil.name!r} has n={n}")
+    base = 3.0 * load / ((3.0 - n) * (soil.kc + width * soil.kphi) * np.sqrt(diameter))
+    return np.maximum(base, 0.0) ** (2.0 / (2.0 * n + 1.0))
+
+
+def compaction_resistance(soil: Soil, z, width):
+    """Compaction (motion) resistance [N] of a rigid wheel at sinkage z [m], width b [m]:
+    Rc = (kc + b·kphi)·z^(n+1)/(n+1)."""
+    z, width = np.asarray(z, float), np.asarray(width, float)
+    n = soil.n
+    return (soil.kc + width * soil.kphi) * np.maximum(z, 0.0) ** (n + 1.0) / (n + 1.0)
+
+
+def shear_strength(soil: Soil, area, normal_load):
+    """Mohr–Coulomb maximum tractive force [N] over a contact: c·A + W·tan(phi);
+    area A [m^2], normal load W [N]."""
+    return soil.c * np.asarray(area, float) + np.asarray(normal_load, float) * math.tan(soil.phi)
+
+
+def janosi_hanamoto(j, K):
+    """Janosi–Hanamoto shear mobilisation tau/tau_max = 1 - exp(-j/K); shear displacement j [m],
+    K [m]. Odd in j so a negative displacement gives a negative mobilisation."""
+    j = np.asarray(j, float)
+    return -np.sign(j) * np.expm1(-np.abs(j) / K)
+
+
+def janosi_mean_factor(j, K):
+    """Mean of the Janosi–Hanamoto factor over a patch whose shear displacement grows linearly
+    from 0 to j [m] (Wong): 1 - K/j·(1 - exp(-j/K)); 0 at j = 0, odd in j."""
+    j = np.asarray(j, float)
+    a = np.abs(j) / K
+    safe = np.where(a > 1e-8, a, 1.0)
+    f = np.where(a > 1e-8, 1.0 + np.expm1(-safe) / safe, 0.5 * a)
+    return np.sign(j) * f
