@@ -74,9 +74,12 @@ class Soil:
         object.__setattr__(self, "rigid", bool(self.rigid))
         if self.n <= 0.0:
             raise ValueError(f"Soil {self.name!r}: n={self.n!r} must be > 0")
-        for key in ("kc", "kphi", "c", "k_unload"):
+        for key in ("kc", "kphi", "c"):
             if getattr(self, key) < 0.0:
                 raise ValueError(f"Soil {self.name!r}: {key}={getattr(self, key)!r} must be >= 0")
+        if self.k_unload <= 0.0:
+            raise ValueError(f"Soil {self.name!r}: k_unload={self.k_unload!r} must be > 0 "
+                             "(elastic rebound p/k_unload)")
         if self.kc == 0.0 and self.kphi == 0.0:
             raise ValueError(f"Soil {self.name!r}: kc={self.kc!r} and kphi={self.kphi!r} are both 0")
         if not 0.0 <= self.phi < 0.5 * math.pi:

@@ -1,1 +1,10 @@
-"""Rendering, videos, rerun recordings and plots. Reads results and MuJoCo state; computes no physics."""
+"""Rendering, videos, rerun recordings and plots. Reads results and MuJoCo state; computes no physics.
+
+Importing ``viz`` selects MuJoCo's EGL backend for off-screen rendering (``MUJOCO_GL=egl``)
+unless the environment already chose one; MuJoCo reads the variable when it is first imported,
+and the ``agro-mj`` CLI loads ``viz`` as a plugin before anything imports ``mujoco``.
+"""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")

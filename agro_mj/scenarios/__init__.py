@@ -1,0 +1,255 @@
+"""Scenarios: terrain + soil + initial state + command source + duration, for both plants.
+
+Every scenario is a function of the vehicle and its parameters (``--set key=value`` on the
+command line). `SCENARIOS` maps names to `ScenarioSpec`; `build` resolves the parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from agro_mj.driver import Path, PurePursuit, Schedule, SpeedController
+from agro_mj.drive import max_command
+from agro_mj.scenarios.courses import dlc_course, iso3888_2_course
+from agro_mj.vehicle import Vehicle
+
+
+class UnknownScenarioError(KeyError, ValueError):
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class ScenarioParameterError(ValueError):
+    """A ``--set key=value`` the scenario does not know, or a value it cannot use."""
+
+
+@dataclass
+class Setup:
+    """A resolved scenario, ready for `agro_mj.simulate`."""
+
+    name: str
+    terrain: str  # terrain preset name or file path
+    soil: str | None  # soil preset name (None: the terrain's own)
+    x0: float
+    y0: float
+    yaw0: float
+    speed0: float
+    duration: float
+    driver: Callable
+    params: dict
+    course: dict | None = None
+    resistances: bool = True
+    ruts: bool = False
+    passes: int = 1
+    wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    terrain_args: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ScenarioSpec:
+    """A scenario: description, defaults (name -> (value, help)) and its builder."""
+
+    description: str
+    defaults: dict[str, tuple[object, str]]
+    builder: Callable[[Vehicle, dict], Setup] = field(repr=False)
+
+
+COMMON = {
+    "speed": (None, "target or initial speed [m/s] (scenario default when omitted)"),
+    "duration": (None, "simulated time [s]"),
+    "terrain": (None, "terrain preset or heightfield file"),
+    "soil": (None, "soil preset"),
+    "resistances": (True, "rolling, compaction and aerodynamic resistances on/off"),
+    "wind_x": (0.0, "wind velocity, world x [m/s]"),
+    "wind_y": (0.0, "wind velocity, world y [m/s]"),
+}
+
+
+def _parse(value, default, key: str):
+    if not isinstance(value, str):
+        return value
+    if isinstance(default, bool):
+        low = value.lower()
+        if low in ("1", "true", "yes", "on"):
+            return True
+        if low in ("0", "false", "no", "off"):
+            return False
+        raise ScenarioParameterError(f"parameter {key!r}: {value!r} is not a boolean")
+    if isinstance(default, int) and not isinstance(default, bool):
+        try:
+            return int(value)
+        except ValueError as exc:
+            raise ScenarioParameterError(f"parameter {key!r}: {value!r} is not an integer") from exc
+    if isinstance(default, float) or default is None and key in ("speed", "duration"):
+        try:
+            x = float(value)
+        except ValueError as exc:
+            raise ScenarioParameterError(f"parameter {key!r}: {value!r} is not a number") from exc
+        if not math.isfinite(x):
+            raise ScenarioParameterError(f"parameter {key!r}: {value!r} is not finite")
+        return x
+    return value
+
+
+def resolve(name: str, overrides: dict) -> dict:
+    """The scenario's parameters with ``overrides`` applied and parsed; unknown keys refused."""
+    spec = get(name)
+    table = {**COMMON, **spec.defaults}
+    params = {k: v for k, (v, _) in table.items()}
+    for key, value in overrides.items():
+        if value is None:
+            continue
+        if key not in table:
+            raise ScenarioParameterError(
+                f"scenario {name!r} has no parameter {key!r}; it has: {', '.join(sorted(table))}"
+            )
+        params[key] = _parse(value, table[key][0], key)
+    for key in ("speed", "duration"):
+        if params[key] is not None and (not isinstance(params[key], (int, float)) or params[key] < 0):
+            raise ScenarioParameterError(f"parameter {key!r} = {params[key]!r} must be a non-negative number")
+    return params
+
+
+def get(name: str) -> ScenarioSpec:
+    if name not in SCENARIOS:
+        raise UnknownScenarioError(f"unknown scenario {name!r}; known scenarios: {', '.join(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+def build(name: str, vehicle: Vehicle, overrides: dict) -> Setup:
+    """Resolve ``name`` with ``overrides`` for ``vehicle``."""
+    params = resolve(name, overrides)
+    setup = get(name).builder(vehicle, params)
+    setup.params = params
+    setup.resistances = bool(params["resistances"])
+    setup.wind = (float(params["wind_x"]), float(params["wind_y"]), 0.0)
+    if params["terrain"] is not None:
+        setup.terrain = params["terrain"]
+        setup.terrain_args = {}
+    if params["soil"] is not None:
+        setup.soil = params["soil"]
+    if params["duration"] is not None:
+        setup.duration = float(params["duration"])
+    return setup
+
+
+def _v(params, default: float) -> float:
+    return float(params["speed"]) if params["speed"] is not None else default
+
+
+def _steer_limit(v: Vehicle) -> float:
+    return max_command(v.wheelbase, v.steering.kingpin_track, v.steering.max_inner_angle)
+
+
+def _follower(v: Vehicle, path: Path, speed: float, **kw) -> PurePursuit:
+    return PurePursuit(
+        path=path, wheelbase=v.wheelbase, speed_profile=lambda t, s=speed: s, max_steer=_steer_limit(v),
+        speed_loop=SpeedController(v_max=v.drive.max_speed), **kw,
+    )
+
+
+def _dlc(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, 3.0)
+    course = dlc_course(v.width, p["length_scale"], p["lateral_scale"], p["run_in"])
+    return Setup("dlc", "flat", "hard", course["start"][0], 0.0, 0.0, speed, 10.0,
+                 _follower(v, Path(course["path"]), speed), p, course=course)
+
+
+def _iso3888_2(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, 2.5)
+    course = iso3888_2_course(v.width, p["length_scale"], p["lateral_scale"], p["run_in"])
+    return Setup("iso3888_2", "flat", "hard", course["start"][0], 0.0, 0.0, speed, 10.0,
+                 _follower(v, Path(course["path"]), speed), p, course=course)
+
+
+def _step_steer(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, 3.0)
+    t0, ramp = p["step_time"], p["step_ramp"]
+    steer = math.radians(p["steer_deg"])
+    sched = Schedule(np.array([0.0, t0, t0 + ramp, 1e9]), np.full(4, speed), np.array([0.0, 0.0, steer, steer]))
+    return Setup("step_steer", "flat", "hard", 0.0, 0.0, 0.0, speed, 6.0, sched, p)
+
+
+def _circle(v: Vehicle, p: dict) -> Setup:
+    radius = p["radius"]
+    v_end = _v(p, 3.0)
+    v_start = p["speed_start"]
+    duration = 40.0
+    theta = np.linspace(0.0, 2 * math.pi * 12, 12 * 720)
+    pts = np.column_stack([radius * np.sin(theta), radius * (1.0 - np.cos(theta))])
+    profile = lambda t: v_start + (v_end - v_start) * min(t / duration, 1.0)  # noqa: E731
+    follower = PurePursuit(path=Path(pts), wheelbase=v.wheelbase, speed_profile=profile, max_steer=_steer_limit(v),
+                           speed_loop=SpeedController(v_max=v.drive.max_speed))
+    return Setup("circle", "flat", "hard", 0.0, 0.0, 0.0, v_start, duration, follower, p,
+                 course={"path": pts[:720], "radius": radius})
+
+
+def _straight(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, v.drive.max_speed)
+    sched = Schedule(np.array([0.0, 1e9]), np.array([speed, speed]), np.zeros(2))
+    setup = Setup("straight", "flat", "sandy_loam", 0.0, 0.0, 0.0, 0.0, 6.0, sched, p)
+    setup.passes = int(p["passes"])
+    setup.ruts = setup.passes > 1 or bool(p["ruts"])
+    return setup
+
+
+def _slope_hold(v: Vehicle, p: dict) -> Setup:
+    sched = Schedule(np.array([0.0, 1e9]), np.zeros(2), np.zeros(2), brake_from=0.0)
+    setup = Setup("slope_hold", "slope_10", "hard", 0.0, 0.0, 0.0, 0.0, 10.0, sched, p)
+    setup.terrain_args = {"deg": float(p["slope_deg"])}
+    return setup
+
+
+def _coast_down(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, 3.0)
+    sched = Schedule(np.array([0.0, 1e9]), np.zeros(2), np.zeros(2), coast=True)
+    return Setup("coast_down", "flat", "hard", 0.0, 0.0, 0.0, speed, 5.0, sched, p)
+
+
+def _furrows(v: Vehicle, p: dict) -> Setup:
+    speed = _v(p, 1.5)
+    heading = math.radians(p["heading_deg"])
+    pts = np.column_stack([np.linspace(0, 60, 121) * math.cos(heading), np.linspace(0, 60, 121) * math.sin(heading)])
+    return Setup("furrows", "furrows", "sandy_loam", 0.0, 0.0, heading, speed, 8.0, _follower(v, Path(pts), speed), p)
+
+
+def _rest(v: Vehicle, p: dict) -> Setup:
+    sched = Schedule(np.array([0.0, 1e9]), np.zeros(2), np.zeros(2), brake_from=0.0)
+    return Setup("rest", "flat", "hard", 0.0, 0.0, 0.0, 0.0, 3.0, sched, p)
+
+
+_COURSE = {
+    "length_scale": (0.1716, "longitudinal scale of the ISO course (see courses.py)"),
+    "lateral_scale": (0.3556, "lateral scale of the ISO offsets (robot width / 1.8 m car)"),
+    "run_in": (3.0, "straight run before the course [m]"),
+}
+
+SCENARIOS: dict[str, ScenarioSpec] = {
+    "dlc": ScenarioSpec("ISO 3888-1 double lane change, scaled to the robot (default 3 m/s)", dict(_COURSE), _dlc),
+    "iso3888_2": ScenarioSpec("ISO 3888-2 obstacle avoidance, scaled to the robot (default 2.5 m/s)", dict(_COURSE), _iso3888_2),
+    "step_steer": ScenarioSpec("ISO 7401 step steer at constant speed, open loop", {
+        "steer_deg": (5.0, "steering step delta_s [deg]"),
+        "step_time": (1.0, "time of the step [s]"),
+        "step_ramp": (0.1, "ramp duration of the step [s]"),
+    }, _step_steer),
+    "circle": ScenarioSpec("constant-radius circle with a slow speed ramp (understeer curve)", {
+        "radius": (5.0, "circle radius [m]"),
+        "speed_start": (0.5, "speed at t = 0 [m/s]; 'speed' is the final speed"),
+    }, _circle),
+    "straight": ScenarioSpec("full-throttle acceleration on soft soil (traction)", {
+        "passes": (1, "passes over the same track (ruts form between passes)"),
+        "ruts": (False, "write plastic sinkage into the ground"),
+    }, _straight),
+    "slope_hold": ScenarioSpec("parked with the brakes on, facing up a slope", {
+        "slope_deg": (10.0, "slope [deg]"),
+    }, _slope_hold),
+    "coast_down": ScenarioSpec("motors idle from an initial speed (rolling + compaction resistance)", {}, _coast_down),
+    "furrows": ScenarioSpec("crossing crop ridges at an angle", {
+        "heading_deg": (30.0, "heading relative to the ridges' normal [deg]"),
+    }, _furrows),
+    "rest": ScenarioSpec("parked on flat ground with the brakes on (statics)", {}, _rest),
+}

@@ -1,0 +1,310 @@
+"""Tyre on soil: the one contact path both plants call, every step, for every wheel.
+
+Per wheel (``wheel_contact``, compiled with numba, scalar, allocation-free):
+
+1. geometry: wheel centre C, unit spin axis a (wheel's left), ground height h and unit
+   normal n under C. Camber gamma = asin(n.a) (rotation about the contact x axis). The
+   penetration of the unloaded tyre circle into the ground plane is
+   ``delta = r0 cos(gamma) - n.(C - G)``.
+2. split: delta = rho (tyre deflection) + z (soil sinkage), solved by force balance
+   ``Fz_tyre(rho) = W_soil(z)`` with a bracketed Illinois root find (warm-started from the
+   last step). Fz_tyre is MF 6.1's vertical force (paper Eq. 20). W_soil integrates Bekker's
+   pressure p = (kc/b + kphi) s^n (paper Eq. 21, read as a pressure) over the *leading* arc
+   of a rigid wheel of radius r0 -- Bekker's classical rolling-wheel assumption, which gives
+   the closed form z0 = [3W/((3-n)(kc + b kphi) sqrt(D))]^(2/(2n+1)) at small sinkage. The
+   same law is used at rest (a parked wheel sinks as a slowly rolling one; documented
+   departure: a static wheel would also bear on its trailing arc).
+3. soil plasticity (Wong): loading follows Bekker's curve; unloading and reloading follow
+   the elastic stiffness k_unload from the deepest sinkage reached, which each wheel
+   remembers while it stays on the same ground (the memory fades over one contact length
+   of travel). Ground already compacted by ruts reloads as p = min(k_u s, p_B(z_g + s)).
+4. slips: transient slip states (relaxation lengths of MF 6.1, low-speed damping) from the
+   contact-centre slip velocities -> kappa', alpha'.
+5. forces: MF 6.1 combined-slip Fx, Fy, Mz, Mx, My at Fz. On soil the horizontal force is
+   bounded by the soil's shear strength (c A + Fz tan(phi)) times the patch-mean
+   Janosi-Hanamoto factor 1 - K/j (1 - exp(-j/K)), j = slip * contact length. Compaction
+   resistance Rc = b int_0^z p ds opposes travel (smoothly through zero speed).
+6. wrench: force at the contact point, moment about the wheel centre (the moment arm of the
+   contact point plus the tyre's Mx, My, Mz), world frame.
+
+Bulldozing resistance is not modelled (small for sinkage << wheel radius; said in docs).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from agro_mj.tyre.kernel import (
+    mf_forces,
+    mf_relaxation_lengths,
+    mf_vertical_force,
+    mf_effective_radius,
+    slip_state_step,
+)
+from agro_mj.tyre import params as TP
+from terrain.soil import S_C, S_K, S_KC, S_KPHI, S_KU, S_N, S_RIGID, S_TANPHI
+
+# per-wheel persistent state
+ST_U, ST_V, ST_ZMAX, ST_Z, ST_FX, ST_FY, ST_DELTA = 0, 1, 2, 3, 4, 5, 6
+N_STATE = 7
+# per-wheel diagnostics written by wheel_contact
+D_FZ, D_FX, D_FY, D_MZ, D_MX, D_MY, D_KAPPA, D_ALPHA, D_SINKAGE, D_DEFLECTION, D_GAMMA, D_VX, D_RC, D_RE = range(14)
+N_DIAG = 14
+
+_GL_X = np.array([
+    -0.9602898564975363, -0.7966664774136267, -0.5255324099163290, -0.1834346424956498,
+    0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363,
+])
+_GL_W = np.array([
+    0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
+    0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763,
+])
+_V_SMOOTH = 0.05  # speed below which compaction resistance fades linearly to zero [m/s]
+
+
+@njit(cache=True)
+def bekker_pressure(soil, s, b):
+    """Virgin Bekker pressure p = (kc/b + kphi) s^n [Pa] at sinkage s [m], width b [m]."""
+    if s <= 0.0:
+        return 0.0
+    return (soil[S_KC] / b + soil[S_KPHI]) * s ** soil[S_N]
+
+
+@njit(cache=True)
+def soil_pressure(soil, s, b, z_ground, s_max):
+    """Pressure at local sinkage s under loading/unloading/reloading [Pa].
+
+    ``z_ground``: permanent depth the ground was already compacted to (ruts), so its loading
+    curve is min(k_u s, p_B(z_ground + s)). ``s_max``: deepest sinkage this wheel reached
+    here; below it the soil responds elastically with k_u.
+    """
+    if s <= 0.0:
+        return 0.0
+    ku = soil[S_KU]
+    if s >= s_max:
+        p = bekker_pressure(soil, z_ground + s, b)
+        if z_ground > 0.0:
+            p = min(p, ku * s)
+        return p
+    p_top = bekker_pressure(soil, z_ground + s_max, b)
+    if z_ground > 0.0:
+        p_top = min(p_top, ku * s_max)
+    return max(0.0, p_top - ku * (s_max - s))
+
+
+@njit(cache=True)
+def soil_load(soil, z, r0, b, z_ground, s_max):
+    """Vertical load W [N] of a rigid wheel (radius r0, width b) sunk z [m], leading arc."""
+    if z <= 0.0:
+        return 0.0
+    x0 = math.sqrt(max(2.0 * r0 * z - z * z, 0.0))
+    total = 0.0
+    # x = x0 sin(phi), phi in [0, pi/2]: smooth integrand at the arc's end
+    for k in range(8):
+        phi = 0.25 * math.pi * (_GL_X[k] + 1.0)
+        x = x0 * math.sin(phi)
+        s = z - r0 + math.sqrt(max(r0 * r0 - x * x, 0.0))
+        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s_max) * math.cos(phi)
+    return b * x0 * 0.25 * math.pi * total
+
+
+@njit(cache=True)
+def compaction_resistance(soil, z, b, z_ground, s_max):
+    """Rc = b int_0^z p(s) ds [N], the horizontal force of the pressure on the leading arc."""
+    if z <= 0.0:
+        return 0.0
+    if z_ground <= 0.0 and s_max <= z:
+        k = soil[S_KC] / b + soil[S_KPHI]
+        n = soil[S_N]
+        return b * k * z ** (n + 1.0) / (n + 1.0)
+    total = 0.0
+    for k in range(8):
+        s = 0.5 * z * (_GL_X[k] + 1.0)
+        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s_max)
+    return b * 0.5 * z * total
+
+
+@njit(cache=True)
+def split_penetration(P, soil, delta, r0, b, omega, fx, fy, gamma, pressure, z_ground, s_max, z_guess):
+    """Solve Fz_tyre(delta - z) = W_soil(z) for the sinkage z in [0, delta] [m] (Illinois)."""
+    if soil[S_RIGID] > 0.5 or delta <= 0.0:
+        return 0.0
+    lo, hi = 0.0, delta
+    g_lo = mf_vertical_force(P, delta, omega, fx, fy, gamma, pressure)
+    g_hi = -soil_load(soil, delta, r0, b, z_ground, s_max)
+    # warm start: a tight bracket around the previous sinkage when it holds the root
+    if 0.0 < z_guess < delta:
+        a = z_guess * 0.98
+        c = min(z_guess * 1.02 + 1e-7, delta)
+        ga = mf_vertical_force(P, delta - a, omega, fx, fy, gamma, pressure) - soil_load(soil, a, r0, b, z_ground, s_max)
+        gc = mf_vertical_force(P, delta - c, omega, fx, fy, gamma, pressure) - soil_load(soil, c, r0, b, z_ground, s_max)
+        if ga >= 0.0 and gc <= 0.0:
+            lo, hi, g_lo, g_hi = a, c, ga, gc
+    side = 0
+    z = 0.5 * (lo + hi)
+    tol_f = 1e-7 * (abs(g_lo) + abs(g_hi)) + 1e-9
+    for _ in range(60):
+        if g_lo == g_hi:
+            z = 0.5 * (lo + hi)
+        else:
+            z = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
+        g = mf_vertical_force(P, delta - z, omega, fx, fy, gamma, pressure) - soil_load(soil, z, r0, b, z_ground, s_max)
+        if abs(g) < tol_f or hi - lo < 1e-10:
+            break
+        if g > 0.0:
+            lo, g_lo = z, g
+            if side == 1:
+                g_hi *= 0.5
+            side = 1
+        else:
+            hi, g_hi = z, g
+            if side == -1:
+                g_lo *= 0.5
+            side = -1
+    return z
+
+
+@njit(cache=True)
+def wheel_contact(P, soil, centre, axis, vel, omega, h, normal, r0, b, pressure, z_ground, resist, dt, state, force, torque, diag):
+    """One wheel's tyre-soil wrench (world frame) about its centre; updates ``state``.
+
+    P: packed MF 6.1 parameters; soil: packed soil; centre, axis (unit spin axis, wheel's
+    left), vel (centre velocity) world-frame 3-vectors [m, -, m/s]; omega: spin rate about
+    ``axis`` [rad/s] (forward rolling > 0); h, normal: ground height [m] and unit normal under
+    the centre; r0, b: unloaded radius and width [m]; pressure [Pa] (<= 0: the file's);
+    z_ground: permanent rut depth already in the ground here [m]; resist: scale of the rolling
+    resistance moment My and the compaction resistance (1 normally, 0 switches them off);
+    dt [s].
+    Writes force (3), torque (3) and diag (N_DIAG); returns nothing.
+    """
+    for i in range(3):
+        force[i] = 0.0
+        torque[i] = 0.0
+    for i in range(N_DIAG):
+        diag[i] = 0.0
+    nx, ny, nz = normal[0], normal[1], normal[2]
+    ax, ay, az = axis[0], axis[1], axis[2]
+    na = nx * ax + ny * ay + nz * az
+    na = min(1.0, max(-1.0, na))
+    gamma = math.asin(na)
+    hc = nz * (centre[2] - h)  # n.(C - G), G = (cx, cy, h) the ground point under the centre
+    delta = r0 * math.sqrt(max(1.0 - na * na, 0.0)) - hc
+    diag[D_GAMMA] = gamma
+    # contact frame: x forward in the ground plane, y left, z = n
+    fxv, fyv, fzv = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx
+    norm = math.sqrt(fxv * fxv + fyv * fyv + fzv * fzv)
+    if norm < 1e-9:
+        return
+    fxv /= norm
+    fyv /= norm
+    fzv /= norm
+    lxv, lyv, lzv = ny * fzv - nz * fyv, nz * fxv - nx * fzv, nx * fyv - ny * fxv
+    vcx = vel[0] * fxv + vel[1] * fyv + vel[2] * fzv
+    vcy = vel[0] * lxv + vel[1] * lyv + vel[2] * lzv
+    diag[D_VX] = vcx
+    if delta <= 0.0:  # wheel in the air: the slip states relax, memory of the ground is lost
+        state[ST_U] = 0.0
+        state[ST_V] = 0.0
+        state[ST_ZMAX] = 0.0
+        state[ST_Z] = 0.0
+        state[ST_FX] = 0.0
+        state[ST_FY] = 0.0
+        state[ST_DELTA] = delta
+        return
+    rigid = soil[S_RIGID] > 0.5
+    # soil memory fades with the distance travelled over fresh ground
+    s_max = state[ST_ZMAX]
+    if not rigid and s_max > 0.0:
+        lc = math.sqrt(max(2.0 * r0 * s_max, 1e-12))
+        s_max *= math.exp(-abs(vcx) * dt / lc)
+    z = split_penetration(P, soil, delta, r0, b, omega, state[ST_FX], state[ST_FY], gamma, pressure, z_ground, s_max, state[ST_Z])
+    rho = delta - z
+    fz = mf_vertical_force(P, rho, omega, state[ST_FX], state[ST_FY], gamma, pressure)
+    # tyre vertical damping on the penetration rate, never pulling the wheel down
+    ddelta = (delta - state[ST_DELTA]) / dt if state[ST_DELTA] > 0.0 else 0.0
+    fz_damped = fz + P[TP.I_VERTICAL_DAMPING] * ddelta * (rho / delta)
+    fz_damped = max(fz_damped, 0.0)
+    if fz_damped <= 0.0:
+        state[ST_DELTA] = delta
+        return
+    re = mf_effective_radius(P, fz_damped, omega, pressure)
+    vsx = vcx - omega * re
+    vsy = vcy
+    u, v, kappa, alpha = slip_state_step(P, state[ST_U], state[ST_V], vsx, vsy, vcx, fz_damped, gamma, pressure, dt)
+    fx, fy, mz, mx, my = mf_forces(P, fz_damped, kappa, alpha, gamma, vcx, pressure)
+    my *= resist
+    rc = 0.0
+    if not rigid:
+        # soil shear strength bounds the horizontal force (Mohr-Coulomb, Janosi-Hanamoto)
+        lc = math.sqrt(max(2.0 * r0 * (z + rho), 0.0)) + 1e-6
+        area = b * lc
+        slip = math.sqrt(kappa * kappa + math.tan(alpha) ** 2)
+        j = slip * lc
+        if j > 1e-12:
+            jk = j / soil[S_K]
+            shape = 1.0 - (1.0 - math.exp(-jk)) / jk
+        else:
+            shape = 0.5 * j / soil[S_K]
+        limit = (soil[S_C] * area + fz_damped * soil[S_TANPHI]) * shape
+        fh = math.sqrt(fx * fx + fy * fy)
+        if fh > limit and fh > 0.0:
+            scale = limit / fh
+            fx *= scale
+            fy *= scale
+            mz *= scale
+        rc = resist * compaction_resistance(soil, z, b, z_ground, s_max)
+        fx -= rc * min(1.0, max(-1.0, vcx / _V_SMOOTH))
+        s_max = max(s_max, z)
+    # wrench: force at the contact point, moment about the centre
+    Fx = fx * fxv + fy * lxv + fz_damped * nx
+    Fy = fx * fyv + fy * lyv + fz_damped * ny
+    Fz = fx * fzv + fy * lzv + fz_damped * nz
+    force[0], force[1], force[2] = Fx, Fy, Fz
+    # lowest point of the sunk wheel: the centre moved along the in-plane down direction
+    dx, dy, dz = -(nx - na * ax), -(ny - na * ay), -(nz - na * az)
+    dn = math.sqrt(dx * dx + dy * dy + dz * dz)
+    reach = (r0 - rho) / dn if dn > 1e-9 else 0.0
+    px, py, pz = dx * reach, dy * reach, dz * reach
+    torque[0] = py * Fz - pz * Fy + mx * fxv + my * lxv + mz * nx
+    torque[1] = pz * Fx - px * Fz + mx * fyv + my * lyv + mz * ny
+    torque[2] = px * Fy - py * Fx + mx * fzv + my * lzv + mz * nz
+    state[ST_U] = u
+    state[ST_V] = v
+    state[ST_ZMAX] = s_max
+    state[ST_Z] = z
+    state[ST_FX] = fx
+    state[ST_FY] = fy
+    state[ST_DELTA] = delta
+    diag[D_FZ] = fz_damped
+    diag[D_FX] = fx
+    diag[D_FY] = fy
+    diag[D_MZ] = mz
+    diag[D_MX] = mx
+    diag[D_MY] = my
+    diag[D_KAPPA] = kappa
+    diag[D_ALPHA] = alpha
+    diag[D_SINKAGE] = z
+    diag[D_DEFLECTION] = rho
+    diag[D_RC] = rc
+    diag[D_RE] = re
+
+
+def static_sinkage(P, soil: np.ndarray, load: float, r0: float, b: float, pressure: float = 0.0) -> tuple[float, float]:
+    """(soil sinkage, tyre deflection) [m] of a wheel at rest under ``load`` [N] on flat ground:
+    the force balance of step 2 solved for the penetration that carries the load."""
+    lo, hi = 0.0, r0
+    for _ in range(200):
+        delta = 0.5 * (lo + hi)
+        z = split_penetration(P, soil, delta, r0, b, 0.0, 0.0, 0.0, 0.0, pressure, 0.0, 0.0, -1.0)
+        fz = mf_vertical_force(P, delta - z, 0.0, 0.0, 0.0, 0.0, pressure)
+        if fz > load:
+            hi = delta
+        else:
+            lo = delta
+        if hi - lo < 1e-12:
+            break
+    z = split_penetration(P, soil, 0.5 * (lo + hi), r0, b, 0.0, 0.0, 0.0, 0.0, pressure, 0.0, 0.0, -1.0)
+    return z, 0.5 * (lo + hi) - z

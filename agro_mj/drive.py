@@ -1,0 +1,122 @@
+"""The drive-by-wire chassis' embedded controllers: wheel-speed loops, brakes, steering actuator.
+
+The chassis takes a speed command [m/s] and a steering command delta_s [rad]. Each driven
+wheel's spin-rate target follows the Ackermann kinematics (an electronic differential: the
+ground speed of its centre over the rolling radius). A PI loop per wheel gives the motor
+torque, limited by the motor's torque and power. Brakes hold each wheel at the angle where
+they engaged (a stiff, saturating spring-damper on the wheel angle), so a parked robot does
+not creep. The steering actuator is a first-order lag followed by a rate limit, then
+Ackermann (paper Eqs. 1-2) gives the road-wheel angles the servos follow.
+
+These run every physics step inside the plants' compiled loops, so they are numba kernels
+on packed arrays (`pack_chassis`), one implementation for both plants.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from agro_mj.vehicle import Vehicle
+
+BRAKE_STIFFNESS = 2000.0  # wheel-angle hold [N m/rad]
+BRAKE_DAMPING = 30.0  # [N m s/rad]
+
+# packed chassis parameters
+(CP_KP, CP_KI, CP_TMAX, CP_PMAX, CP_TBRAKE, CP_LAG, CP_RATE, CP_DMAX, CP_L, CP_BF,
+ CP_DRIVEN0) = range(11)
+N_CP = CP_DRIVEN0 + 4
+# controller state
+CS_INT0 = 0  # 4 integrators
+CS_ANCHOR0 = 4  # 4 brake anchors (nan: released)
+CS_DELTA = 8  # actuated delta_s
+N_CS = 9
+
+
+def max_command(wheelbase: float, kingpin_track: float, max_inner_angle: float) -> float:
+    """The largest |delta_s| [rad] whose inner road wheel stays within ``max_inner_angle``
+    (Eq. 1 inverted: tan(delta_s) = 2 L tan(d_in) / (2 L + B_f tan(d_in)))."""
+    ti = math.tan(max_inner_angle)
+    return math.atan(2.0 * wheelbase * ti / (2.0 * wheelbase + kingpin_track * ti))
+
+
+def pack_chassis(vehicle: Vehicle) -> np.ndarray:
+    """Chassis controller parameters as the packed float64 array the kernels read."""
+    d, s = vehicle.drive, vehicle.steering
+    cp = np.zeros(N_CP)
+    cp[CP_KP], cp[CP_KI], cp[CP_TMAX], cp[CP_PMAX], cp[CP_TBRAKE] = d.speed_kp, d.speed_ki, d.max_torque, d.max_power, d.brake_torque
+    cp[CP_LAG], cp[CP_RATE] = s.lag, s.rate_limit
+    cp[CP_DMAX] = max_command(vehicle.wheelbase, s.kingpin_track, s.max_inner_angle)
+    cp[CP_L], cp[CP_BF] = vehicle.wheelbase, s.kingpin_track
+    cp[CP_DRIVEN0:CP_DRIVEN0 + 4] = d.driven
+    return cp
+
+
+def new_chassis_state() -> np.ndarray:
+    cs = np.zeros(N_CS)
+    cs[CS_ANCHOR0:CS_ANCHOR0 + 4] = np.nan
+    return cs
+
+
+def wheel_speed_targets(vehicle: Vehicle, speed: float, delta_s: float, rolling_radius: float) -> np.ndarray:
+    """Spin-rate targets [rad/s] ``fl fr rl rr`` for chassis speed ``speed`` [m/s] (rear-axle
+    centre) turning with the bicycle angle delta_s [rad]: |v + r x p| / R, r = v tan(delta_s)/L."""
+    p = vehicle.corner_positions
+    x_rear = 0.5 * (p[2, 0] + p[3, 0])
+    r = speed * math.tan(delta_s) / vehicle.wheelbase
+    vx = speed - r * p[:, 1]
+    vy = r * (p[:, 0] - x_rear)
+    return math.copysign(1.0, speed) * np.hypot(vx, vy) / rolling_radius
+
+
+@njit(cache=True)
+def ackermann(delta_s, wheelbase, kingpin_track):
+    """Road-wheel angles (delta_fl, delta_fr) [rad], paper Eqs. 1-2 (left inner for delta_s > 0)."""
+    t = math.tan(delta_s)
+    two_l = 2.0 * wheelbase
+    return math.atan(two_l * t / (two_l - kingpin_track * t)), math.atan(two_l * t / (two_l + kingpin_track * t))
+
+
+@njit(cache=True)
+def steering_actuator(cp, cs, command, dt):
+    """Advance the actuated delta_s toward ``command`` [rad] (lag, rate limit, saturation)."""
+    target = min(max(command, -cp[CP_DMAX]), cp[CP_DMAX])
+    current = cs[CS_DELTA]
+    lagged = target + (current - target) * math.exp(-dt / cp[CP_LAG])
+    step = min(max(lagged - current, -cp[CP_RATE] * dt), cp[CP_RATE] * dt)
+    cs[CS_DELTA] = current + step
+    return cs[CS_DELTA]
+
+
+MODE_DRIVE, MODE_BRAKE, MODE_COAST = 0, 1, 2
+
+
+@njit(cache=True)
+def wheel_torques(cp, cs, omega_target, omega, wheel_angle, mode, dt, motor, brakes):
+    """Motor and brake torques [N m] per wheel from spin rates [rad/s] and hinge angles [rad].
+    ``mode``: MODE_DRIVE (speed loops), MODE_BRAKE (hold), MODE_COAST (no torque)."""
+    for w in range(4):
+        motor[w] = 0.0
+        brakes[w] = 0.0
+        if mode == MODE_COAST:
+            cs[CS_INT0 + w] = 0.0
+            cs[CS_ANCHOR0 + w] = math.nan
+            continue
+        if mode == MODE_BRAKE:
+            if math.isnan(cs[CS_ANCHOR0 + w]):
+                cs[CS_ANCHOR0 + w] = wheel_angle[w]
+            cs[CS_INT0 + w] = 0.0
+            hold = -BRAKE_STIFFNESS * (wheel_angle[w] - cs[CS_ANCHOR0 + w]) - BRAKE_DAMPING * omega[w]
+            brakes[w] = min(max(hold, -cp[CP_TBRAKE]), cp[CP_TBRAKE])
+            continue
+        cs[CS_ANCHOR0 + w] = math.nan
+        if cp[CP_DRIVEN0 + w] < 0.5:
+            continue
+        error = omega_target[w] - omega[w]
+        raw = cp[CP_KP] * error + cp[CP_KI] * cs[CS_INT0 + w]
+        limit = min(cp[CP_TMAX], cp[CP_PMAX] / max(abs(omega[w]), 1e-6))
+        motor[w] = min(max(raw, -limit), limit)
+        if abs(raw) < limit:  # anti-windup: integrate only while unsaturated
+            cs[CS_INT0 + w] += error * dt

@@ -1,0 +1,163 @@
+"""Drivers: what a plant's chassis is told each control period (speed, steering, brake).
+
+Both plants use these same objects. A driver sees a `DriverInput` (pose and speed at the
+rear-axle centre, time) and returns a `Command`.
+
+- `PurePursuit`: path follower. Chosen over Stanley because it is geometric, needs only the
+  pose, stays smooth at the low speeds and on the loose ground of field robots, and its one
+  gain (look-ahead distance, growing with speed) has a clear meaning. Reference point: the
+  rear-axle centre, steering the bicycle angle delta_s = atan(2 L sin(eta) / L_d).
+- `SpeedController`: PI on the measured speed around a speed profile, feeding the
+  drive-by-wire chassis' speed command.
+- `Schedule`: open-loop commands, piecewise-linear in time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Command:
+    """Chassis command: speed [m/s], steering delta_s [rad], brake on/off, coast (motors idle)."""
+
+    speed: float
+    steer: float
+    brake: bool = False
+    coast: bool = False
+
+
+@dataclass(frozen=True)
+class DriverInput:
+    """What a driver observes: time [s], rear-axle centre (x, y) [m], yaw [rad], forward speed [m/s]."""
+
+    t: float
+    x: float
+    y: float
+    yaw: float
+    speed: float
+
+
+class Path:
+    """A reference polyline (n, 2) [m] with arc length, for path followers."""
+
+    def __init__(self, points: np.ndarray):
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 2 or not np.isfinite(pts).all():
+            raise ValueError("path must be a finite (n >= 2, 2) array of points")
+        self.points = pts
+        seg = np.diff(pts, axis=0)
+        self.s = np.concatenate([[0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))])
+
+    def lateral_at(self, x):
+        """The path's y at x [m] (paths that advance monotonically in x)."""
+        return np.interp(x, self.points[:, 0], self.points[:, 1])
+
+    def nearest(self, x: float, y: float, hint: int = 0) -> tuple[int, float]:
+        """Index of the segment nearest to (x, y), searched forward from ``hint``, and the arc length."""
+        p = self.points
+        lo = max(hint - 5, 0)
+        hi = min(hint + 200, len(p) - 1)
+        a = p[lo:hi]
+        d = p[lo + 1:hi + 1] - a
+        t = np.clip(((x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]) / np.maximum((d * d).sum(1), 1e-12), 0, 1)
+        cx, cy = a[:, 0] + t * d[:, 0], a[:, 1] + t * d[:, 1]
+        k = int(np.argmin((cx - x) ** 2 + (cy - y) ** 2))
+        i = lo + k
+        return i, float(self.s[i] + t[k] * math.hypot(*d[k]))
+
+    def point_at(self, s: float) -> tuple[float, float]:
+        s = min(max(s, 0.0), self.s[-1])
+        return float(np.interp(s, self.s, self.points[:, 0])), float(np.interp(s, self.s, self.points[:, 1]))
+
+
+@dataclass
+class SpeedController:
+    """PI speed loop: command = v_ref + kp (v_ref - v) + ki int(v_ref - v) dt, clipped to [0, v_max]."""
+
+    kp: float = 0.3
+    ki: float = 0.3
+    v_max: float = 4.8
+    integral: float = 0.0
+
+    def command(self, v_ref: float, v: float, dt: float) -> float:
+        error = v_ref - v
+        out = v_ref + self.kp * error + self.ki * self.integral
+        if 0.0 < out < self.v_max:
+            self.integral += error * dt
+        return min(max(out, 0.0), self.v_max)
+
+
+@dataclass
+class PurePursuit:
+    """Pure-pursuit path follower with a speed profile.
+
+    wheelbase [m]; look-ahead L_d = lookahead_min + lookahead_gain * speed [m]; speed(t) the
+    target speed profile [m/s]; max_steer [rad] the chassis' steering limit.
+    """
+
+    path: Path
+    wheelbase: float
+    speed_profile: object  # callable t -> v_ref [m/s]
+    max_steer: float
+    lookahead_min: float = 0.6
+    lookahead_gain: float = 0.35
+    speed_loop: SpeedController | None = field(default_factory=SpeedController)
+    dt: float = 0.01
+    _hint: int = 0
+
+    def __call__(self, obs: DriverInput) -> Command:
+        ld = self.lookahead_min + self.lookahead_gain * max(obs.speed, 0.0)
+        self._hint, s = self.path.nearest(obs.x, obs.y, self._hint)
+        tx, ty = self.path.point_at(s + ld)
+        dx, dy = tx - obs.x, ty - obs.y
+        eta = math.atan2(dy, dx) - obs.yaw
+        dist = max(math.hypot(dx, dy), 1e-6)
+        steer = math.atan2(2.0 * self.wheelbase * math.sin(eta), dist)
+        steer = min(max(steer, -self.max_steer), self.max_steer)
+        v_ref = float(self.speed_profile(obs.t))
+        v_cmd = self.speed_loop.command(v_ref, obs.speed, self.dt) if self.speed_loop else v_ref
+        return Command(speed=v_cmd, steer=steer)
+
+
+@dataclass
+class Schedule:
+    """Open-loop commands: piecewise-linear speed and steering over time, brake intervals.
+
+    times [s] with speeds [m/s] and steers [rad] at those times; ``brake_from`` [s] engages
+    the brakes from that time on (None: never); ``coast`` idles the motors (no torque).
+    """
+
+    times: np.ndarray
+    speeds: np.ndarray
+    steers: np.ndarray
+    brake_from: float | None = None
+    coast: bool = False
+
+    def __call__(self, obs: DriverInput) -> Command:
+        brake = self.brake_from is not None and obs.t >= self.brake_from
+        return Command(
+            speed=float(np.interp(obs.t, self.times, self.speeds)),
+            steer=float(np.interp(obs.t, self.times, self.steers)),
+            brake=brake,
+            coast=self.coast and not brake,
+        )
+
+
+@dataclass
+class Replay:
+    """Replays a recorded run's commands (``t``, ``speed_cmd``, ``steer_cmd``, ``mode`` columns)."""
+
+    t: np.ndarray
+    speed: np.ndarray
+    steer: np.ndarray
+    mode: np.ndarray  # agro_mj.drive MODE_* per row
+
+    def __call__(self, obs: DriverInput) -> Command:
+        i = min(int(np.searchsorted(self.t, obs.t + 1e-9, side="right")) - 1, len(self.t) - 1)
+        i = max(i, 0)
+        return Command(speed=float(self.speed[i]), steer=float(self.steer[i]),
+                       brake=self.mode[i] == 1, coast=self.mode[i] == 2)

@@ -1,0 +1,289 @@
+"""Friendly, vectorised Magic Formula 6.1 API over the numba kernels of ``kernel.py``.
+
+>>> mf = MagicFormula.from_tir("models/hunter_se_paper/tyre.tir")
+>>> f = mf.steady_state(fz=250.0, kappa=0.05, alpha=np.radians(3.0))
+>>> f.fx, f.fy                      # N, ISO-W axes (positive alpha -> negative fy)
+
+Inputs broadcast against each other (NumPy rules); outputs have the broadcast shape
+(plain floats when every input is a scalar). Non-finite inputs raise ``ValueError``.
+"""
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import kernel
+from . import params as tp
+from .tir import TirError, TirFile, read_tir
+
+
+def pack(tir: TirFile) -> np.ndarray:
+    """The parameter array ``P`` (layout ``params.NAMES``) of a parsed file, read-only.
+
+    Missing keys take ``params.default``; Q_FZ1 missing or 0 is derived from
+    VERTICAL_STIFFNESS as MFeval does (stiffness at FNOMIN: Q_FZ1 = sqrt((Cz r0/Fz0)^2
+    - 4 Q_FZ2)); INFLPRES defaults to NOMPRES; VXLOW <= 0 is taken as 1e-3 m/s.
+    """
+    fittyp = tir.get("FITTYP")
+    if fittyp is not None and int(fittyp) not in tp.FITTYPES:
+        raise TirError(tir.path, tir.line_of("FITTYP"), "FITTYP",
+                       f"FITTYP {fittyp} is not a Magic Formula 6.1/6.2 file (need one of {tp.FITTYPES})")
+    P = np.empty(tp.N_PARAMS)
+    for i, name in enumerate(tp.FILE_NAMES):
+        value = tir.get(name)
+        P[i] = tp.default(name) if value is None else float(value)
+    for name in ("UNLOADED_RADIUS", "FNOMIN", "LONGVL", "LFZO"):
+        if not P[getattr(tp, "I_" + name)] > 0.0:
+            raise TirError(tir.path, tir.line_of(name), name, "must be > 0")
+    if tir.get("INFLPRES") is None:
+        P[tp.I_INFLPRES] = P[tp.I_NOMPRES]
+    P[tp.I_VXLOW] = max(P[tp.I_VXLOW], 1e-3)
+    r0, fz0, q2 = P[tp.I_UNLOADED_RADIUS], P[tp.I_FNOMIN], P[tp.I_Q_FZ2]
+    cz = P[tp.I_VERTICAL_STIFFNESS]
+    q1 = P[tp.I_Q_FZ1]
+    if q1 == 0.0:
+        if not cz > 0.0:
+            raise TirError(tir.path, tir.line_of("VERTICAL_STIFFNESS"), "VERTICAL_STIFFNESS",
+                           "must be > 0 when Q_FZ1 is absent")
+        q1 = math.sqrt(max((cz * r0 / fz0) ** 2 - 4.0 * q2, 0.0))
+    if not cz > 0.0:
+        cz = fz0 / r0 * math.sqrt(q1 * q1 + 4.0 * q2)
+    nompres = P[tp.I_NOMPRES]
+    derived = {
+        "DRV_FZ0P": P[tp.I_LFZO] * fz0,
+        "DRV_INV_FZ0P": 1.0 / (P[tp.I_LFZO] * fz0),
+        "DRV_INV_FNOMIN": 1.0 / fz0,
+        "DRV_INV_R0": 1.0 / r0,
+        "DRV_INV_NOMPRES": 1.0 / nompres if nompres > 0.0 else 0.0,
+        "DRV_INV_LONGVL": 1.0 / P[tp.I_LONGVL],
+        "DRV_QFZ1": q1,
+        "DRV_CZ": cz,
+        "DRV_PEAK_X": _peak_factor(P[tp.I_PCX1] * P[tp.I_LCX]),
+        "DRV_PEAK_Y": _peak_factor(P[tp.I_PCY1] * P[tp.I_LCY]),
+        "DRV_SIGMA_MIN": 1e-3 * r0,
+    }
+    for name, value in derived.items():
+        P[getattr(tp, "I_" + name)] = value
+    for i, name in enumerate(tp.NAMES):
+        if math.isnan(P[i]):
+            raise TirError(tir.path, tir.line_of(name), name, "is NaN")
+    P.flags.writeable = False
+    return P
+
+
+def _peak_factor(c: float) -> float:
+    """x = C tan(pi/2C): a Magic Formula curve with E = 0 peaks at slip x*D/K. Shapes with
+    C <= 1.1 have no distinct peak and are taken as C = 1.1 (x = 7.7)."""
+    c = max(abs(c), 1.1)
+    return c * math.tan(0.5 * math.pi / c)
+
+
+def _finite(name: str, value) -> np.ndarray:
+    a = np.asarray(value, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return a
+
+
+def _broadcast(**arrays):
+    """Validated float64 inputs broadcast to one shape, flattened: (shape, [1-D arrays])."""
+    checked = {k: _finite(k, v) for k, v in arrays.items()}
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in checked.values()))
+    except ValueError:
+        shapes = ", ".join(f"{k}{a.shape}" for k, a in checked.items())
+        raise ValueError(f"inputs do not broadcast: {shapes}") from None
+    flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).ravel() for a in checked.values()]
+    return shape, flat
+
+
+def _pressure_arg(pressure):
+    if pressure is None:
+        return 0.0
+    p = _finite("pressure", pressure)
+    if np.any(p <= 0.0):
+        raise ValueError(f"pressure must be > 0 Pa (or None for the file's INFLPRES), got {pressure!r}")
+    return p
+
+
+def _shaped(a: np.ndarray, shape):
+    a = a.reshape(shape)
+    return float(a) if shape == () else a
+
+
+@dataclass(frozen=True)
+class TyreForces:
+    """Steady-state tyre forces [N] and moments [N·m] at the contact point, ISO-W axes."""
+
+    fx: np.ndarray
+    fy: np.ndarray
+    mz: np.ndarray
+    mx: np.ndarray
+    my: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class MagicFormula:
+    """A Magic Formula 6.1 tyre: the parsed file and its packed parameters."""
+
+    tir: TirFile
+    packed: np.ndarray
+
+    @classmethod
+    def from_tir(cls, path) -> "MagicFormula":
+        """Read and pack a ``.tir`` file (``TirError`` if it is unusable)."""
+        tir = read_tir(path)
+        return cls(tir=tir, packed=pack(tir))
+
+    def _p(self, name: str) -> float:
+        return float(self.packed[getattr(tp, "I_" + name)])
+
+    @property
+    def path(self) -> Path:
+        return self.tir.path
+
+    @property
+    def unloaded_radius(self) -> float:
+        """Free tyre radius r0 [m]."""
+        return self._p("UNLOADED_RADIUS")
+
+    @property
+    def width(self) -> float:
+        """Nominal section width [m]."""
+        return self._p("WIDTH")
+
+    @property
+    def rim_radius(self) -> float:
+        """Rim radius [m] (0 if the file has none)."""
+        return self._p("RIM_RADIUS")
+
+    @property
+    def fnomin(self) -> float:
+        """Nominal load Fz0 [N]."""
+        return self._p("FNOMIN")
+
+    @property
+    def longvl(self) -> float:
+        """Reference speed V0 [m/s]."""
+        return self._p("LONGVL")
+
+    @property
+    def vxlow(self) -> float:
+        """Speed below which the low-speed treatment acts [m/s]."""
+        return self._p("VXLOW")
+
+    @property
+    def nompres(self) -> float:
+        """Nominal inflation pressure [Pa] (0 if the file has none)."""
+        return self._p("NOMPRES")
+
+    @property
+    def inflpres(self) -> float:
+        """Inflation pressure used when none is given [Pa]."""
+        return self._p("INFLPRES")
+
+    @property
+    def vertical_stiffness(self) -> float:
+        """Vertical stiffness at FNOMIN and nominal pressure [N/m]."""
+        return self._p("DRV_CZ")
+
+    @property
+    def vertical_damping(self) -> float:
+        """VERTICAL_DAMPING [N·s/m]."""
+        return self._p("VERTICAL_DAMPING")
+
+    def steady_state(self, fz, kappa, alpha, gamma=0.0, vx=None, pressure=None) -> TyreForces:
+        """Steady-state forces and moments: fz [N], kappa [-], alpha [rad], gamma [rad],
+        vx [m/s] (default LONGVL), pressure [Pa] (default INFLPRES)."""
+        shape, (fz_, k_, a_, g_, v_, p_) = _broadcast(
+            fz=fz, kappa=kappa, alpha=alpha, gamma=gamma,
+            vx=self.longvl if vx is None else vx, pressure=_pressure_arg(pressure))
+        out = np.empty((5, fz_.size))
+        kernel.mf_forces_array(self.packed, fz_, k_, a_, g_, v_, p_, out)
+        return TyreForces(*(_shaped(out[i], shape) for i in range(5)))
+
+    def _vertical(self, deflection, omega, fx, fy, gamma, pressure):
+        shape, flat = _broadcast(deflection=deflection, omega=omega, fx=fx, fy=fy, gamma=gamma,
+                                 pressure=_pressure_arg(pressure))
+        out = np.empty((2, flat[0].size))
+        kernel.vertical_array(self.packed, *flat, out)
+        return shape, out
+
+    def vertical_force(self, deflection, omega=0.0, fx=0.0, fy=0.0, gamma=0.0, pressure=None):
+        """MF 6.1 vertical force [N] at deflection r0 - rl [m], spin rate omega [rad/s],
+        horizontal forces fx, fy [N], inclination gamma [rad]."""
+        shape, out = self._vertical(deflection, omega, fx, fy, gamma, pressure)
+        return _shaped(out[0], shape)
+
+    def vertical_stiffness_at(self, deflection, omega=0.0, fx=0.0, fy=0.0, gamma=0.0, pressure=None):
+        """dFz/d(deflection) [N/m] of ``vertical_force`` at the same arguments."""
+        shape, out = self._vertical(deflection, omega, fx, fy, gamma, pressure)
+        return _shaped(out[1], shape)
+
+    def _load(self, fz, omega, gamma, pressure):
+        shape, flat = _broadcast(fz=fz, omega=omega, gamma=gamma, pressure=_pressure_arg(pressure))
+        out = np.empty((5, flat[0].size))
+        kernel.load_array(self.packed, *flat, out)
+        return shape, out
+
+    def effective_radius(self, fz, omega=0.0, pressure=None):
+        """Effective rolling radius Re [m] at load fz [N] and spin rate omega [rad/s]."""
+        shape, out = self._load(fz, omega, 0.0, pressure)
+        return _shaped(out[0], shape)
+
+    def slip_stiffness(self, fz, gamma=0.0, pressure=None):
+        """Longitudinal slip stiffness Kxk = dFx/dkappa [N] (4.E15)."""
+        shape, out = self._load(fz, 0.0, gamma, pressure)
+        return _shaped(out[1], shape)
+
+    def cornering_stiffness(self, fz, gamma=0.0, pressure=None):
+        """Cornering stiffness Kya = dFy/dalpha [N/rad] (4.E25; negative for the usual fit)."""
+        shape, out = self._load(fz, 0.0, gamma, pressure)
+        return _shaped(out[2], shape)
+
+    def relaxation_lengths(self, fz, gamma=0.0, pressure=None):
+        """(sigma_kappa, sigma_alpha) [m] at load fz [N]."""
+        shape, out = self._load(fz, 0.0, gamma, pressure)
+        return _shaped(out[3], shape), _shaped(out[4], shape)
+
+    def transient(self, n: int = 4) -> "TransientSlip":
+        """Transient-slip states for n wheels sharing this tyre."""
+        return TransientSlip(self, n)
+
+
+class TransientSlip:
+    """Relaxation-length slip states (``kernel.slip_state_step``) of n wheels.
+
+    ``u``, ``v``: slip displacements [m]; ``step`` advances them and returns the slips to
+    feed ``MagicFormula.steady_state`` (or ``kernel.mf_forces``).
+    """
+
+    def __init__(self, mf: MagicFormula, n: int = 4):
+        if n < 1:
+            raise ValueError(f"n must be >= 1, got {n}")
+        self.mf = mf
+        self.n = n
+        self.u = np.zeros(n)
+        self.v = np.zeros(n)
+
+    def reset(self) -> None:
+        """Zero the states (undeflected tyres)."""
+        self.u[:] = 0.0
+        self.v[:] = 0.0
+
+    def step(self, vsx, vsy, vx, fz, dt, gamma=0.0, pressure=None):
+        """Advance by dt [s]: vsx = Vcx - Omega*Re, vsy = Vcy, vx = Vcx [m/s], fz [N],
+        gamma [rad], each a scalar or n values. Returns (kappa, alpha) arrays of n."""
+        dt = float(_finite("dt", dt))
+        if dt < 0.0:
+            raise ValueError(f"dt must be >= 0, got {dt}")
+        shape, flat = _broadcast(vsx=vsx, vsy=vsy, vx=vx, fz=fz, gamma=gamma,
+                                 pressure=_pressure_arg(pressure), n=np.zeros(self.n))
+        if shape != (self.n,):
+            raise ValueError(f"inputs must be scalars or {self.n} values, got shape {shape}")
+        kappa = np.empty(self.n)
+        alpha = np.empty(self.n)
+        kernel.slip_state_step_array(self.mf.packed, self.u, self.v, *flat[:6], dt, kappa, alpha)
+        return kappa, alpha

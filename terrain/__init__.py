@@ -1,0 +1,21 @@
+"""The ground: heightfields (generate, load, sample height and normal), soils
+(Bekker–Wong–Janosi parameters, soil maps) and ruts (plastic sinkage memory).
+
+Knows nothing of vehicles and imports nothing from ``agro_mj`` or ``viz``. The MuJoCo
+bridge lives in :mod:`terrain.mujoco_hfield` and is imported on demand.
+"""
+
+from terrain.generators import GENERATORS, combine
+from terrain.heightfield import Heightfield, HeightfieldError, hf_height_normal
+from terrain.loaders import from_image, from_npy
+from terrain.presets import Terrain, UnknownTerrainError, list_presets, load_terrain
+from terrain.ruts import RutMap, imprint, permanent_sinkage, reload_pressure
+from terrain.soil import SOILS, Soil, UnknownSoilError, get_soil
+from terrain.soilmap import SoilMap, soilmap_params
+
+__all__ = [
+    "GENERATORS", "combine", "Heightfield", "HeightfieldError", "hf_height_normal",
+    "from_image", "from_npy", "Terrain", "UnknownTerrainError", "list_presets", "load_terrain",
+    "RutMap", "imprint", "permanent_sinkage", "reload_pressure", "SOILS", "Soil",
+    "UnknownSoilError", "get_soil", "SoilMap", "soilmap_params",
+]

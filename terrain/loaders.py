@@ -1,0 +1,70 @@
+"""Heightfields from files.
+
+- PNG (or any Pillow-readable) *grayscale* image, 8- or 16-bit: height = value / (2^bits - 1)
+  · height_scale. The image is a map seen from above: its top row is the +y edge, so
+  ``heights = image[::-1]`` (MuJoCo reads PNG hfields the same way). Colour or palette
+  images are rejected; convert them to grayscale first (the error says how).
+- ``.npy``: a 2-D float array in metres laid out as ``heights[j, i]`` (row j along +y).
+
+``spacing`` [m] is a scalar or (dx, dy); ``origin`` [m] the world position of node [0, 0]
+(``None``: :func:`~terrain.heightfield.default_origin`, x from -10 m, centred in y).
+Errors are :class:`HeightfieldError` and name the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from terrain.heightfield import Heightfield, HeightfieldError, default_origin
+
+_GRAY_MODES = {"L": 255.0, "I;16": 65535.0, "I;16L": 65535.0, "I;16B": 65535.0, "I;16N": 65535.0}
+
+
+def _place(heights: np.ndarray, spacing, origin, source: str) -> Heightfield:
+    hf = Heightfield(heights, spacing, (0.0, 0.0), source=source)
+    if origin is None:
+        origin = default_origin(*hf.size)
+    return Heightfield(hf.heights, hf.spacing, origin, source=source)
+
+
+def from_image(path, height_scale: float = 1.0, spacing=0.05, origin=None) -> Heightfield:
+    """Heightfield from an 8- or 16-bit grayscale image; full white = ``height_scale`` [m]."""
+    from PIL import Image, UnidentifiedImageError
+
+    path = Path(path)
+    if not (np.isfinite(height_scale) and height_scale > 0.0):
+        raise HeightfieldError(f"height_scale={height_scale!r} must be finite and > 0 (file {path})")
+    try:
+        with Image.open(path) as img:
+            mode = img.mode
+            if mode == "I":  # Pillow's 32-bit mode, used for some 16-bit PNGs
+                arr = np.asarray(img, dtype=np.int64)
+                full = 65535.0
+                if arr.min() < 0 or arr.max() > 65535:
+                    raise HeightfieldError(f"{path}: 32-bit integer image values outside 0..65535")
+            elif mode in _GRAY_MODES:
+                arr = np.asarray(img)
+                full = _GRAY_MODES[mode]
+            else:
+                raise HeightfieldError(
+                    f"{path}: image mode {mode!r} is not 8/16-bit grayscale; convert it first, "
+                    f"e.g. PIL.Image.open(p).convert('L').save(p2)"
+                )
+    except (OSError, UnidentifiedImageError) as exc:
+        raise HeightfieldError(f"cannot read image {path}: {exc}") from None
+    heights = arr[::-1].astype(np.float64) * (height_scale / full)
+    return _place(heights, spacing, origin, str(path))
+
+
+def from_npy(path, spacing=0.05, origin=None) -> Heightfield:
+    """Heightfield from a ``.npy`` 2-D array of heights [m] (row j along +y)."""
+    path = Path(path)
+    try:
+        arr = np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise HeightfieldError(f"cannot read {path}: {exc}") from None
+    if not np.issubdtype(arr.dtype, np.number) or np.iscomplexobj(arr):
+        raise HeightfieldError(f"{path}: dtype {arr.dtype} is not a real number type")
+    return _place(arr.astype(np.float64), spacing, origin, str(path))

@@ -1,0 +1,137 @@
+"""Named terrains defined as data (``terrain/data/presets.toml``) and terrain files.
+
+``load_terrain(name_or_path, **overrides)`` returns a :class:`Terrain`:
+
+- a preset name (see :func:`list_presets`); overrides: ``size``, ``resolution``, ``origin``
+  (the grid), ``soil`` (name or :class:`Soil`), ``soil_map`` (a :class:`SoilMap` or None),
+  and any generator argument (e.g. ``seed``, ``road_class``, ``deg``), applied to every
+  layer whose generator takes it;
+- a path ending ``.png`` (:func:`~terrain.loaders.from_image`; ``height_scale`` default
+  1.0 m for full white, ``spacing`` default 0.05 m) or ``.npy``
+  (:func:`~terrain.loaders.from_npy`; ``spacing`` default 0.05 m), ``origin`` default
+  None (x from -10 m, centred in y), ``soil`` default None.
+
+Soil precedence (:meth:`Terrain.resolve_soil_map`): the terrain's ``soil_map`` if it has
+one, else the scenario's soil, else the terrain's suggested ``soil``, else sandy loam.
+"""
+
+from __future__ import annotations
+
+import inspect
+import tomllib
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from terrain.generators import GENERATORS, combine
+from terrain.heightfield import Heightfield, HeightfieldError
+from terrain.loaders import from_image, from_npy
+from terrain.soil import Soil, get_soil, sandy_loam
+from terrain.soilmap import SoilMap
+
+PRESETS_FILE = Path(__file__).parent / "data" / "presets.toml"
+FILE_DEFAULTS = {"spacing": 0.05, "height_scale": 1.0, "origin": None}
+_GRID_KEYS = ("size", "resolution", "origin")
+
+
+class UnknownTerrainError(KeyError, ValueError):
+    """Unknown terrain preset name; the message lists the known presets."""
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+@dataclass
+class Terrain:
+    """Ground geometry plus soil: ``soil_map`` (None: uniform soil chosen by the scenario),
+    ``soil`` the preset's suggested uniform soil (or None), ``name``, ``description``."""
+
+    heightfield: Heightfield
+    soil_map: SoilMap | None = None
+    soil: Soil | None = None
+    name: str = ""
+    description: str = ""
+
+    def resolve_soil_map(self, scenario_soil: Soil | None = None) -> SoilMap:
+        """The soil map to simulate with (precedence in the module docstring)."""
+        if self.soil_map is not None:
+            return self.soil_map
+        return SoilMap.uniform(scenario_soil or self.soil or sandy_loam)
+
+
+@lru_cache(maxsize=1)
+def _presets() -> dict:
+    with open(PRESETS_FILE, "rb") as fh:
+        return tomllib.load(fh)
+
+
+def list_presets() -> list[tuple[str, str]]:
+    """(name, description) of every preset, in file order."""
+    return [(name, p["description"]) for name, p in _presets()["presets"].items()]
+
+
+def _as_soil(value) -> Soil | None:
+    return value if value is None or isinstance(value, Soil) else get_soil(value)
+
+
+def _soil_map(spec: dict, size, origin) -> SoilMap:
+    spec = dict(spec)
+    kind = spec.pop("kind")
+    if kind != "patch":
+        raise ValueError(f"{PRESETS_FILE}: unknown soil_map kind {kind!r}; known: patch")
+    return SoilMap.patch(get_soil(spec.pop("base")), get_soil(spec.pop("patch")), size=size,
+                         origin=origin, **spec)
+
+
+def _accepts(gen, key: str) -> bool:
+    return key in inspect.signature(gen).parameters
+
+
+def _load_file(path: Path, overrides: dict) -> Terrain:
+    suffix = path.suffix.lower()
+    if suffix not in (".png", ".npy"):
+        raise HeightfieldError(f"{path}: unsupported terrain file type {suffix!r}; use .png or .npy")
+    allowed = {"spacing", "origin", "soil"} | ({"height_scale"} if suffix == ".png" else set())
+    unknown = set(overrides) - allowed
+    if unknown:
+        raise TypeError(f"load_terrain({path}): unknown option(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+    args = {k: overrides.get(k, FILE_DEFAULTS[k]) for k in allowed - {"soil"}}
+    hf = from_image(path, **args) if suffix == ".png" else from_npy(path, **args)
+    return Terrain(hf, None, _as_soil(overrides.get("soil")), path.stem, f"loaded from {path}")
+
+
+def load_terrain(name_or_path, **overrides) -> Terrain:
+    """Terrain from a preset name or a ``.png`` / ``.npy`` file (see module docstring)."""
+    if isinstance(name_or_path, Path) or str(name_or_path).lower().endswith((".png", ".npy")):
+        return _load_file(Path(name_or_path), overrides)
+    data = _presets()
+    presets = data["presets"]
+    if name_or_path not in presets:
+        raise UnknownTerrainError(
+            f"unknown terrain {name_or_path!r}; known presets: {', '.join(presets)} "
+            "(or a path ending .png / .npy)"
+        )
+    p = presets[name_or_path]
+    defaults = data["defaults"]
+    grid_args = {k: overrides.get(k, p.get(k, defaults.get(k))) for k in _GRID_KEYS}
+    gens = [GENERATORS[layer["generator"]] for layer in p["layers"]]
+    layer_keys = set(overrides) - set(_GRID_KEYS) - {"soil", "soil_map"}
+    for key in layer_keys:
+        if not any(_accepts(g, key) for g in gens):
+            names = sorted({k for g in gens for k in inspect.signature(g).parameters} - set(_GRID_KEYS))
+            raise TypeError(f"load_terrain({name_or_path!r}): no layer takes {key!r}; options: "
+                            f"{sorted(_GRID_KEYS) + ['soil', 'soil_map'] + names}")
+    fields = []
+    for gen, layer in zip(gens, p["layers"]):
+        kwargs = {k: v for k, v in layer.items() if k != "generator"}
+        kwargs.update({k: overrides[k] for k in layer_keys if _accepts(gen, k)})
+        fields.append(gen(**grid_args, **kwargs))
+    hf = combine(*fields)
+    if "soil_map" in overrides:
+        soil_map = overrides["soil_map"]
+    elif "soil_map" in p:
+        soil_map = _soil_map(p["soil_map"], grid_args["size"], grid_args["origin"])
+    else:
+        soil_map = None
+    soil = _as_soil(overrides.get("soil", p.get("soil", defaults.get("soil"))))
+    return Terrain(hf, soil_map, soil, name_or_path, p["description"])

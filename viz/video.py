@@ -1,0 +1,49 @@
+"""H.264 MP4 files from RGB frames, with the ffmpeg binary bundled by imageio-ffmpeg."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+
+import imageio_ffmpeg
+import mediapy
+import numpy as np
+
+DEFAULT_CRF = 23.0
+"""x264 constant rate factor (lower = better and larger; 23 is x264's default)."""
+
+
+def _use_bundled_ffmpeg() -> None:
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+
+
+def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: float, *, crf: float = DEFAULT_CRF) -> int:
+    """Encode ``frames`` (each (H, W, 3) uint8, H and W even) to H.264 ``path`` at ``fps``
+    [frames/s], streaming: frames are piped to ffmpeg as they come, so a generator reusing one
+    buffer works. Returns the number of frames written."""
+    if fps <= 0:
+        raise ValueError(f"fps={fps!r} must be > 0")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _use_bundled_ffmpeg()
+    it = iter(frames)
+    first = next(it, None)
+    if first is None:
+        raise ValueError(f"{path}: no frames to write")
+    h, w = first.shape[:2]
+    if first.ndim != 3 or first.shape[2] != 3 or h % 2 or w % 2:
+        raise ValueError(f"{path}: frames must be (H, W, 3) with even H and W for H.264, got {first.shape}")
+    count = 0
+    with mediapy.VideoWriter(path, shape=(h, w), fps=fps, codec="h264", crf=crf) as writer:
+        writer.add_image(first)
+        count = 1
+        for frame in it:
+            writer.add_image(frame)
+            count += 1
+    return count
+
+
+def read_frame_count(path: str | Path) -> int:
+    """Number of frames in the video ``path`` (ffmpeg decodes the stream to count them)."""
+    frames, _ = imageio_ffmpeg.count_frames_and_secs(str(path))
+    return int(frames)
