@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 
 
 @dataclass(frozen=True)
@@ -57,21 +58,38 @@ class Path:
         return np.interp(x, self.points[:, 0], self.points[:, 1])
 
     def nearest(self, x: float, y: float, hint: int = 0) -> tuple[int, float]:
-        """Index of the segment nearest to (x, y), searched forward from ``hint``, and the arc length."""
-        p = self.points
-        lo = max(hint - 5, 0)
-        hi = min(hint + 200, len(p) - 1)
-        a = p[lo:hi]
-        d = p[lo + 1:hi + 1] - a
-        t = np.clip(((x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]) / np.maximum((d * d).sum(1), 1e-12), 0, 1)
-        cx, cy = a[:, 0] + t * d[:, 0], a[:, 1] + t * d[:, 1]
-        k = int(np.argmin((cx - x) ** 2 + (cy - y) ** 2))
-        i = lo + k
-        return i, float(self.s[i] + t[k] * math.hypot(*d[k]))
+        """Index of the segment nearest to (x, y), searched from ``hint`` onward (a window
+        of 200 segments), and the arc length [m] of the nearest point."""
+        return _nearest(self.points, self.s, x, y, hint)
 
     def point_at(self, s: float) -> tuple[float, float]:
-        s = min(max(s, 0.0), self.s[-1])
-        return float(np.interp(s, self.s, self.points[:, 0])), float(np.interp(s, self.s, self.points[:, 1]))
+        """The point at arc length s [m] (clamped to the path)."""
+        return _point_at(self.points, self.s, s)
+
+
+@njit(cache=True)
+def _nearest(p, arc, x, y, hint):
+    lo = max(hint - 5, 0)
+    hi = min(hint + 200, p.shape[0] - 1)
+    best, best_i, best_s = 1e300, lo, 0.0
+    for i in range(lo, hi):
+        dx, dy = p[i + 1, 0] - p[i, 0], p[i + 1, 1] - p[i, 1]
+        ll = dx * dx + dy * dy
+        t = 0.0 if ll < 1e-24 else min(max(((x - p[i, 0]) * dx + (y - p[i, 1]) * dy) / ll, 0.0), 1.0)
+        cx, cy = p[i, 0] + t * dx, p[i, 1] + t * dy
+        d = (cx - x) ** 2 + (cy - y) ** 2
+        if d < best:
+            best, best_i, best_s = d, i, arc[i] + t * math.sqrt(ll)
+    return best_i, best_s
+
+
+@njit(cache=True)
+def _point_at(p, arc, s):
+    s = min(max(s, 0.0), arc[-1])
+    i = min(max(np.searchsorted(arc, s) - 1, 0), p.shape[0] - 2)
+    seg = arc[i + 1] - arc[i]
+    t = 0.0 if seg <= 0.0 else (s - arc[i]) / seg
+    return p[i, 0] + t * (p[i + 1, 0] - p[i, 0]), p[i, 1] + t * (p[i + 1, 1] - p[i, 1])
 
 
 @dataclass

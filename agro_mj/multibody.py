@@ -29,6 +29,7 @@ from numba import njit, types
 from agro_mj import constants as C
 from agro_mj import contact as K
 from agro_mj.aero import aero_body, pack_aero
+from agro_mj.result import PLANT_COLUMNS
 from agro_mj.drive import CP_BF, CP_L, CS_DELTA, ackermann, new_chassis_state, pack_chassis, steering_actuator, wheel_torques
 from agro_mj.tyre import MagicFormula
 from agro_mj.vehicle import Vehicle
@@ -38,6 +39,8 @@ from terrain.presets import Terrain
 from terrain.ruts import RutMap, rut_depth_k, imprint_k
 from terrain.soil import N_SOIL_PARAMS
 from terrain.soilmap import SoilMap, soilmap_params
+
+
 
 # --------------------------------------------------------------------------- libmujoco for numba
 
@@ -146,6 +149,9 @@ class MultibodyPlant:
         self.rut_grid = self.ruts.depth if self.ruts is not None else np.zeros((2, 2))
         self.hfield_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_HFIELD, C.FLOOR_GEOM)
         self.hfield_dirty = False
+        self._row = np.zeros(len(PLANT_COLUMNS))
+        self._hmeta = self.hf.meta
+        self._soil = (soil_map.table, soil_map.field, soil_map.meta, soil_map.mode_int)
 
     # ------------------------------------------------------------------ state
 
@@ -195,13 +201,12 @@ class MultibodyPlant:
         self.cmd[CMD_MODE] = mode
         self.cmd[CMD_OMEGA0:CMD_OMEGA0 + 4] = omega_targets
         m, d = self.model, self.data
-        sm = self.soil_map
         done = _advance(
             m._address, d._address, n, self.dt,
             d.xpos, d.xmat, d.xipos, d.cvel, d.subtree_com, d.qpos, d.qvel, d.xfrc_applied, d.ctrl,
             self.chassis, self.wheel_body, self.wheel_qadr, self.wheel_dadr,
             self.act_steer, self.act_drive, self.act_brake,
-            self.hf.heights, self.hf.meta, sm.table, sm.field, sm.meta, sm.mode_int, self.rut_grid,
+            self.hf.heights, self._hmeta, *self._soil, self.rut_grid,
             self.tyre.packed, self.vehicle.wheel_radius, self.vehicle.wheel_width, self.opt,
             self.cp, self.cs, self.cmd, self.cstate, self.diag, self.status, self.soil_buf,
             self.motor, self.brake, self.aero, self.wind,
@@ -232,39 +237,13 @@ class MultibodyPlant:
             write_hfield_data(self.model, self.hfield_id, self.hf)
             self.hfield_dirty = False
 
-    def observe(self) -> dict[str, float]:
-        """The pinned result columns (but ``t``, ``steer``, commands) at the current state."""
+    def observe(self) -> np.ndarray:
+        """The plant's signals at the current state, in `PLANT_COLUMNS` order."""
         d = self.data
-        rot = d.xmat[self.chassis].reshape(3, 3)
-        w_body = d.qvel[3:6]
-        v_origin = d.qvel[0:3]
-        r = d.xipos[self.chassis] - d.xpos[self.chassis]
-        v_com = rot.T @ (v_origin + np.cross(rot @ w_body, r))
-        acc = d.sensordata[self.accel_adr:self.accel_adr + 3] + rot.T @ self.model.opt.gravity
-        roll, pitch, yaw = quat_to_rpy(d.qpos[3:7])
-        row = {
-            "x": d.xipos[self.chassis, 0], "y": d.xipos[self.chassis, 1], "z": d.xipos[self.chassis, 2],
-            "roll": roll, "pitch": pitch, "yaw": yaw,
-            "vx": v_com[0], "vy": v_com[1], "vz": v_com[2],
-            "wx": w_body[0], "wy": w_body[1], "wz": w_body[2],
-            "ax": acc[0], "ay": acc[1], "az": acc[2],
-            "delta_fl": d.qpos[self.steer_qadr[0]], "delta_fr": d.qpos[self.steer_qadr[1]],
-            "steer": self.cs[CS_DELTA],
-        }
-        for k, w in enumerate(C.WHEELS):
-            g = self.diag[k]
-            row[f"fz_{w}"] = g[K.D_FZ]
-            row[f"fx_{w}"] = g[K.D_FX]
-            row[f"fy_{w}"] = g[K.D_FY]
-            row[f"mz_{w}"] = g[K.D_MZ]
-            row[f"kappa_{w}"] = g[K.D_KAPPA]
-            row[f"alpha_{w}"] = g[K.D_ALPHA]
-            row[f"sinkage_{w}"] = g[K.D_SINKAGE]
-            row[f"omega_{w}"] = d.qvel[self.wheel_dadr[k]]
-            row[f"susp_{w}"] = d.qpos[self.susp_qadr[k]]
-            row[f"torque_{w}"] = self.motor[k]
-            row[f"brake_{w}"] = self.brake[k]
-        return row
+        _observe(d.xipos, d.xmat, d.qpos, d.qvel, d.sensordata, self.accel_adr, self.model.opt.gravity,
+                 self.chassis, self.wheel_dadr, self.susp_qadr, self.steer_qadr, self.cs, self.diag,
+                 self.motor, self.brake, self._row)
+        return self._row
 
     def qpos(self) -> np.ndarray:
         return self.data.qpos.copy()
@@ -280,9 +259,9 @@ class MultibodyPlant:
         return e
 
 
-def quat_to_rpy(q) -> tuple[float, float, float]:
+@njit(cache=True)
+def quat_to_rpy(w, x, y, z):
     """ZYX Tait-Bryan (roll, pitch, yaw) [rad] of a unit quaternion (w, x, y, z)."""
-    w, x, y, z = q
     roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
     yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -381,3 +360,46 @@ def _advance(
             ctrl[act_brake[k]] = brakes[k]
         _mj_step2(pm, pd)
     return n
+
+
+@njit(cache=True)
+def _observe(xipos, xmat, qpos, qvel, sensordata, accel_adr, gravity, chassis, wheel_dadr, susp_qadr,
+             steer_qadr, cs, diag, motor, brakes, row):
+    R = xmat[chassis]
+    # body-frame velocity of the chassis centre of mass: origin velocity + w x r, rotated
+    wb0, wb1, wb2 = qvel[3], qvel[4], qvel[5]
+    ww0 = R[0] * wb0 + R[1] * wb1 + R[2] * wb2
+    ww1 = R[3] * wb0 + R[4] * wb1 + R[5] * wb2
+    ww2 = R[6] * wb0 + R[7] * wb1 + R[8] * wb2
+    r0 = xipos[chassis, 0] - qpos[0]
+    r1 = xipos[chassis, 1] - qpos[1]
+    r2 = xipos[chassis, 2] - qpos[2]
+    v0 = qvel[0] + ww1 * r2 - ww2 * r1
+    v1 = qvel[1] + ww2 * r0 - ww0 * r2
+    v2 = qvel[2] + ww0 * r1 - ww1 * r0
+    roll, pitch, yaw = quat_to_rpy(qpos[3], qpos[4], qpos[5], qpos[6])
+    row[0], row[1], row[2] = xipos[chassis, 0], xipos[chassis, 1], xipos[chassis, 2]
+    row[3], row[4], row[5] = roll, pitch, yaw
+    for i in range(3):
+        row[6 + i] = R[i] * v0 + R[3 + i] * v1 + R[6 + i] * v2
+        row[12 + i] = sensordata[accel_adr + i] + R[i] * gravity[0] + R[3 + i] * gravity[1] + R[6 + i] * gravity[2]
+    row[9], row[10], row[11] = wb0, wb1, wb2
+    row[15] = cs[CS_DELTA]
+    row[16] = qpos[steer_qadr[0]]
+    row[17] = qpos[steer_qadr[1]]
+    base = 18
+    for k in range(4):
+        g = diag[k]
+        j = base + 9 * k
+        row[j] = g[K.D_FZ]
+        row[j + 1] = g[K.D_FX]
+        row[j + 2] = g[K.D_FY]
+        row[j + 3] = g[K.D_MZ]
+        row[j + 4] = g[K.D_KAPPA]
+        row[j + 5] = g[K.D_ALPHA]
+        row[j + 6] = g[K.D_SINKAGE]
+        row[j + 7] = qvel[wheel_dadr[k]]
+        row[j + 8] = qpos[susp_qadr[k]]
+    for k in range(4):
+        row[base + 36 + 2 * k] = motor[k]
+        row[base + 37 + 2 * k] = brakes[k]

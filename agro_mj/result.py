@@ -24,8 +24,12 @@ STEER_COLUMNS = ("steer", "delta_fl", "delta_fr")
 WHEEL_SIGNALS = ("fz", "fx", "fy", "mz", "kappa", "alpha", "sinkage", "omega", "susp")
 WHEEL_COLUMNS = tuple(f"{s}_{w}" for w in WHEELS for s in WHEEL_SIGNALS)
 COLUMNS = BODY_COLUMNS + STEER_COLUMNS + WHEEL_COLUMNS
+PLANT_COLUMNS = BODY_COLUMNS[1:] + STEER_COLUMNS + WHEEL_COLUMNS + tuple(
+    f"{s}_{w}" for w in WHEELS for s in ("torque", "brake"))
+"""What a plant's ``observe()`` returns, in this order: the pinned columns but ``t``, then the
+motor and brake torques per wheel [N m]."""
 # extra columns the plants add beside the pinned ones (commands, for replay and analysis)
-COMMAND_COLUMNS = ("speed_cmd", "steer_cmd") + tuple(f"torque_{w}" for w in WHEELS) + tuple(f"brake_{w}" for w in WHEELS)
+COMMAND_COLUMNS = ("speed_cmd", "steer_cmd", "mode") + tuple(f"{s}_{w}" for w in WHEELS for s in ("torque", "brake"))
 
 
 @dataclass

@@ -12,7 +12,7 @@ from agro_mj import constants as C
 from agro_mj import scenarios
 from agro_mj.drive import MODE_BRAKE, MODE_COAST, MODE_DRIVE, wheel_speed_targets
 from agro_mj.driver import DriverInput
-from agro_mj.result import COLUMNS, COMMAND_COLUMNS, Event, Result
+from agro_mj.result import PLANT_COLUMNS, Event, Result
 from agro_mj.vehicle import Vehicle, load
 from terrain.presets import Terrain, load_terrain
 from terrain.soil import get_soil
@@ -91,11 +91,16 @@ def simulate(
     plant = make_plant(model, v, ground, soil_map, dt, resistances=setup.resistances, ruts=setup.ruts,
                        wind=setup.wind)
     command_source = driver or setup.driver
-    rows, poses, events = [], [], []
-    x_rear = 0.5 * (v.corner_positions[2, 0] + v.corner_positions[3, 0])
+    x_rear = 0.5 * (v.corner_positions[2, 0] + v.corner_positions[3, 0]) - v.chassis_com[0]
     n_rows = int(round(setup.duration * output_rate))
-    error = None
     passes = max(setup.passes, 1)
+    names = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
+    n_plant = len(PLANT_COLUMNS)
+    data = np.full(((n_rows + 1) * passes, len(names)), np.nan)
+    poses = np.zeros((len(data), plant.qpos().size))
+    events: list[Event] = []
+    error = None
+    i = 0
     bar = tqdm(total=n_rows * passes, desc=f"{scenario} ({model})", unit="row", disable=not progress, leave=False)
     for p in range(passes):
         plant.reset(setup.x0, setup.y0, setup.yaw0, setup.speed0)
@@ -103,22 +108,22 @@ def simulate(
             command_source.reset()
         t_offset = p * setup.duration
         for k in range(n_rows + 1):
-            obs = plant.observe()
+            row = data[i]
+            row[1:1 + n_plant] = plant.observe()
             t = k / output_rate
-            yaw = obs["yaw"]
-            pose = DriverInput(t, obs["x"] + (x_rear - v.chassis_com[0]) * math.cos(yaw),
-                               obs["y"] + (x_rear - v.chassis_com[0]) * math.sin(yaw), yaw, obs["vx"])
-            cmd = command_source(pose)
+            x, y, yaw, vx, steer = row[1], row[2], row[6], row[7], row[16]
+            cmd = command_source(DriverInput(t, x + x_rear * math.cos(yaw), y + x_rear * math.sin(yaw), yaw, vx))
             mode = MODE_BRAKE if cmd.brake else MODE_COAST if cmd.coast else MODE_DRIVE
-            obs.update(t=t + t_offset, speed_cmd=cmd.speed, steer_cmd=cmd.steer, mode=mode, pass_index=p)
-            rows.append(obs)
-            poses.append(plant.qpos())
+            row[0] = t + t_offset
+            row[1 + n_plant:] = (cmd.speed, cmd.steer, mode, p)
+            poses[i] = plant.qpos()
+            i += 1
             if k == n_rows:
                 break
             if not (math.isfinite(cmd.speed) and math.isfinite(cmd.steer)):
                 error = f"non-finite command (speed={cmd.speed}, steer={cmd.steer}) at t={t:.4f} s, step {k * substeps}"
                 break
-            omega = wheel_speed_targets(v, cmd.speed, obs["steer"], plant.rolling_radius())
+            omega = wheel_speed_targets(v, cmd.speed, steer, plant.rolling_radius())
             done = plant.advance(substeps, cmd.steer, omega, mode)
             if plant.bogged:
                 events.append(Event(plant.time, "bogged_down", f"wheels {' '.join(plant.bogged)} sank deeper than the wheel radius"))
@@ -131,12 +136,11 @@ def simulate(
         if error:
             break
     bar.close()
-    table = pd.DataFrame(rows)
-    ordered = [c for c in COLUMNS + COMMAND_COLUMNS + ("mode", "pass_index") if c in table.columns]
-    table = table[ordered]
+    table = pd.DataFrame(data[:i], columns=names)
+    table[["mode", "pass_index"]] = table[["mode", "pass_index"]].astype(int)
     result = Result(
-        scenario=scenario, model=model, vehicle=v.name, table=table, qpos=np.array(poses), events=_merge(events),
-        meta={"terrain": terrain_name, "soil": getattr(soil_map.soils[0], "name", None) if len(soil_map.soils) == 1 else "map",
+        scenario=scenario, model=model, vehicle=v.name, table=table, qpos=poses[:i], events=_merge(events),
+        meta={"terrain": terrain_name, "soil": soil_map.soils[0].name if len(soil_map.soils) == 1 else "map",
               "dt": dt, "output_rate": output_rate, "params": setup.params, "course": setup.course},
         error=error,
     )

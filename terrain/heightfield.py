@@ -43,7 +43,7 @@ def default_origin(size_x: float, size_y: float) -> tuple[float, float]:
     return (-DEFAULT_START_MARGIN, -0.5 * size_y)
 
 
-@dataclass
+@dataclass(eq=False)
 class Heightfield:
     """Heights [m] on a regular grid; ``spacing = (dx, dy)`` [m], ``origin = (x0, y0)`` [m]
     world position of node ``heights[0, 0]``. ``source`` names the file it came from (used in

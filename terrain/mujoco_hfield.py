@@ -86,7 +86,8 @@ def write_hfield_data(model: "mujoco.MjModel", hfield, hf: Heightfield,
     """Write ``hf``'s heights into ``model.hfield_data`` for hfield ``hfield`` (id or name),
     normalised with the model's own elevation scale and geom height, so MuJoCo follows a
     heightfield edited at run time (ruts). ``region = (j0, j1, i0, i1)`` limits the write to
-    rows j0:j1 and columns i0:i1. Raises :class:`HeightfieldError` when the grid does not
+    rows j0:j1 and columns i0:i1. The hfield's geom must sit in the world body without
+    rotation, as :func:`add_hfield_to_spec` places it. Raises :class:`HeightfieldError` when the grid does not
     match or a height leaves the model's elevation range [geom z, geom z + z_top] by more than
     1 µm (build the model with a larger ``z_reserve``)."""
     hid = hfield if isinstance(hfield, (int, np.integer)) else mujoco.mj_name2id(

@@ -41,7 +41,7 @@ class UnknownTerrainError(KeyError, ValueError):
         return str(self.args[0]) if self.args else ""
 
 
-@dataclass
+@dataclass(eq=False)
 class Terrain:
     """Ground geometry plus soil: ``soil_map`` (None: uniform soil chosen by the scenario),
     ``soil`` the preset's suggested uniform soil (or None), ``name``, ``description``."""

@@ -25,11 +25,11 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from terrain.heightfield import Heightfield, HeightfieldError, hf_height_normal
+from terrain.heightfield import Heightfield, HeightfieldError, _eval_many, hf_height_normal
 from terrain.soil import S_KC, S_KPHI, S_KU, S_N, S_RIGID, Soil, _bekker
 
 
-@dataclass
+@dataclass(eq=False)
 class RutMap:
     """Permanent depth ``depth[j, i]`` [m] (>= 0) below the virgin surface on the nodes of a
     heightfield grid with ``spacing`` and ``origin`` (same meaning as :class:`Heightfield`)."""
@@ -61,7 +61,11 @@ class RutMap:
 
     def depth_at(self, x, y) -> np.ndarray:
         """Permanent depth [m] at world (x, y), interpolated like the plants' surface."""
-        return Heightfield(self.depth, self.spacing, self.origin).height_triangulated(x, y)
+        xb, yb = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+        h = np.empty(xb.size)
+        _eval_many(self.depth, self.meta, np.ascontiguousarray(xb).ravel(), np.ascontiguousarray(yb).ravel(),
+                   1, h, np.empty((xb.size, 3)))
+        return h.reshape(xb.shape)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from terrain.heightfield import HeightfieldError, default_origin
+from terrain.heightfield import default_origin
 from terrain.soil import N_SOIL_PARAMS, S_PHI, S_RIGID, S_TANPHI, Soil
 
 MODE_NEAREST = 0
@@ -27,7 +27,7 @@ MODE_LINEAR = 1
 _MODES = {"nearest": MODE_NEAREST, "linear": MODE_LINEAR}
 
 
-@dataclass
+@dataclass(eq=False)
 class SoilMap:
     """``soils`` table, ``field`` (ny, nx) grid of indices or soil coordinates,
     ``spacing = (dx, dy)`` [m], ``origin = (x0, y0)`` [m] of node [0, 0], ``mode``."""

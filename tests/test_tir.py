@@ -67,7 +67,7 @@ def test_sample_sections_and_values():
     assert tir.get("MASS") == pytest.approx(17.451)  # [INERTIA], not [UNITS]
     assert tir.get("MASS", section="UNITS") == "kg"
     assert len(tir.sections["SCALING_COEFFICIENTS"]) == 25
-    assert tir.line_of("FNOMIN") == 47
+    assert tir.line_of("FNOMIN") == 48
 
 
 def test_units_converted_to_si(tmp_path):
