@@ -121,8 +121,8 @@ class PurePursuit:
     wheelbase: float
     speed_profile: object  # callable t -> v_ref [m/s]
     max_steer: float
-    lookahead_min: float = 0.6
-    lookahead_gain: float = 0.35
+    lookahead_min: float = 0.5
+    lookahead_gain: float = 0.25
     speed_loop: SpeedController | None = field(default_factory=SpeedController)
     dt: float = 0.01
     _hint: int = 0

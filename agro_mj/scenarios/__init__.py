@@ -145,10 +145,11 @@ def _steer_limit(v: Vehicle) -> float:
     return max_command(v.wheelbase, v.steering.kingpin_track, v.steering.max_inner_angle)
 
 
-def _follower(v: Vehicle, path: Path, speed: float, **kw) -> PurePursuit:
+def _follower(v: Vehicle, path: Path, speed: float, p: dict) -> PurePursuit:
     return PurePursuit(
         path=path, wheelbase=v.wheelbase, speed_profile=lambda t, s=speed: s, max_steer=_steer_limit(v),
-        speed_loop=SpeedController(v_max=v.drive.max_speed), **kw,
+        speed_loop=SpeedController(v_max=v.drive.max_speed),
+        lookahead_min=p["lookahead_min"], lookahead_gain=p["lookahead_gain"],
     )
 
 
@@ -156,14 +157,14 @@ def _dlc(v: Vehicle, p: dict) -> Setup:
     speed = _v(p, 3.0)
     course = dlc_course(v.width, p["length_scale"], p["lateral_scale"], p["run_in"])
     return Setup("dlc", "flat", "hard", course["start"][0], 0.0, 0.0, speed, 10.0,
-                 _follower(v, Path(course["path"]), speed), p, course=course)
+                 _follower(v, Path(course["path"]), speed, p), p, course=course)
 
 
 def _iso3888_2(v: Vehicle, p: dict) -> Setup:
     speed = _v(p, 2.5)
     course = iso3888_2_course(v.width, p["length_scale"], p["lateral_scale"], p["run_in"])
     return Setup("iso3888_2", "flat", "hard", course["start"][0], 0.0, 0.0, speed, 10.0,
-                 _follower(v, Path(course["path"]), speed), p, course=course)
+                 _follower(v, Path(course["path"]), speed, p), p, course=course)
 
 
 def _step_steer(v: Vehicle, p: dict) -> Setup:
@@ -183,7 +184,8 @@ def _circle(v: Vehicle, p: dict) -> Setup:
     pts = np.column_stack([radius * np.sin(theta), radius * (1.0 - np.cos(theta))])
     profile = lambda t: v_start + (v_end - v_start) * min(t / duration, 1.0)  # noqa: E731
     follower = PurePursuit(path=Path(pts), wheelbase=v.wheelbase, speed_profile=profile, max_steer=_steer_limit(v),
-                           speed_loop=SpeedController(v_max=v.drive.max_speed))
+                           speed_loop=SpeedController(v_max=v.drive.max_speed),
+                           lookahead_min=p["lookahead_min"], lookahead_gain=p["lookahead_gain"])
     return Setup("circle", "flat", "hard", 0.0, 0.0, 0.0, v_start, duration, follower, p,
                  course={"path": pts[:720], "radius": radius})
 
@@ -214,7 +216,7 @@ def _furrows(v: Vehicle, p: dict) -> Setup:
     speed = _v(p, 1.5)
     heading = math.radians(p["heading_deg"])
     pts = np.column_stack([np.linspace(0, 60, 121) * math.cos(heading), np.linspace(0, 60, 121) * math.sin(heading)])
-    return Setup("furrows", "furrows", "sandy_loam", 0.0, 0.0, heading, speed, 8.0, _follower(v, Path(pts), speed), p)
+    return Setup("furrows", "furrows", "sandy_loam", 0.0, 0.0, heading, speed, 8.0, _follower(v, Path(pts), speed, p), p)
 
 
 def _rest(v: Vehicle, p: dict) -> Setup:
@@ -222,7 +224,11 @@ def _rest(v: Vehicle, p: dict) -> Setup:
     return Setup("rest", "flat", "hard", 0.0, 0.0, 0.0, 0.0, 3.0, sched, p)
 
 
-_COURSE = {
+_FOLLOW = {
+    "lookahead_min": (0.5, "pure-pursuit look-ahead at standstill [m]"),
+    "lookahead_gain": (0.25, "pure-pursuit look-ahead growth with speed [s]"),
+}
+_COURSE = {**_FOLLOW,
     "length_scale": (0.1716, "longitudinal scale of the ISO course (see courses.py)"),
     "lateral_scale": (0.3556, "lateral scale of the ISO offsets (robot width / 1.8 m car)"),
     "run_in": (3.0, "straight run before the course [m]"),
@@ -239,6 +245,7 @@ SCENARIOS: dict[str, ScenarioSpec] = {
     "circle": ScenarioSpec("constant-radius circle with a slow speed ramp (understeer curve)", {
         "radius": (5.0, "circle radius [m]"),
         "speed_start": (0.5, "speed at t = 0 [m/s]; 'speed' is the final speed"),
+        **_FOLLOW,
     }, _circle),
     "straight": ScenarioSpec("full-throttle acceleration on soft soil (traction)", {
         "passes": (1, "passes over the same track (ruts form between passes)"),
@@ -250,6 +257,7 @@ SCENARIOS: dict[str, ScenarioSpec] = {
     "coast_down": ScenarioSpec("motors idle from an initial speed (rolling + compaction resistance)", {}, _coast_down),
     "furrows": ScenarioSpec("crossing crop ridges at an angle", {
         "heading_deg": (30.0, "heading relative to the ridges' normal [deg]"),
+        **_FOLLOW,
     }, _furrows),
     "rest": ScenarioSpec("parked on flat ground with the brakes on (statics)", {}, _rest),
 }
