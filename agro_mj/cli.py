@@ -53,6 +53,116 @@ def vehicle_show(name: str) -> None:
         click.echo(f"  {quantity:<{width}}  {value}  {unit}")
 
 
+# --------------------------------------------------------------------------- run
+
+
+def parse_sets(values: tuple[str, ...]) -> dict[str, str]:
+    """``--set key=value`` pairs -> dict (values parsed later by the scenario)."""
+    out = {}
+    for item in values:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise click.BadParameter(f"{item!r} is not key=value", param_hint="--set")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def scenario_options(f):
+    """The options every scenario command shares (run, play, compare, sweep)."""
+    opts = [
+        click.option("--vehicle", default=C.DEFAULT_VEHICLE, show_default=True, help="robot name or vehicle.toml path"),
+        click.option("--terrain", default=None, help="terrain preset or .png/.npy heightfield (scenario default)"),
+        click.option("--soil", default=None, help="soil preset (scenario default)"),
+        click.option("--speed", type=float, default=None, help="speed [m/s] (scenario default)"),
+        click.option("--duration", type=float, default=None, help="simulated time [s] (scenario default)"),
+        click.option("--dt", type=float, default=1e-3, show_default=True, help="physics step [s]"),
+        click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="scenario parameter (repeatable)"),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def list_scenarios() -> None:
+    from agro_mj import scenarios
+
+    for name, spec in scenarios.SCENARIOS.items():
+        click.echo(f"{name}: {spec.description}")
+        for key, (value, text) in {**scenarios.COMMON, **spec.defaults}.items():
+            click.echo(f"    {key} = {value!r}  ({text})")
+
+
+@main.command()
+@click.argument("scenario", required=False)
+@click.option("--model", type=click.Choice(["multibody", "analytic"]), default="multibody", show_default=True)
+@scenario_options
+@click.option("--out", type=click.Path(dir_okay=False), default=None, help="result table (.csv or .parquet)")
+@click.option("--list", "list_", is_flag=True, help="List the scenarios and their parameters.")
+def run(scenario, model, vehicle, terrain, soil, speed, duration, dt, sets, out, list_):
+    """Simulate SCENARIO on one plant and write its signal table."""
+    if list_:
+        list_scenarios()
+        return
+    if scenario is None:
+        raise click.UsageError("give a SCENARIO (agro-mj run --list lists them)")
+    if out and not out.endswith((".csv", ".parquet")):
+        raise click.BadParameter(f"{out!r} must end in .csv or .parquet", param_hint="--out")
+    from agro_mj.simulate import SimulationError, simulate
+
+    try:
+        result = simulate(scenario, model=model, vehicle=vehicle, terrain=terrain, soil=soil, speed=speed,
+                          duration=duration, dt=dt, progress=True, **parse_sets(sets))
+    except SimulationError as exc:
+        if out:
+            exc.result.save(out)
+            click.echo(f"partial result ({len(exc.result.table)} rows) written to {out}", err=True)
+        raise click.ClickException(str(exc)) from exc
+    except (KeyError, ValueError) as exc:
+        raise click.ClickException(str(exc).strip("'\"")) from exc
+    click.echo(run_summary(result))
+    if out:
+        result.save(out)
+        click.echo(f"wrote {out}")
+
+
+def run_summary(result) -> str:
+    """A few lines a person reads after a run."""
+    import numpy as np
+
+    t = result.table
+    lines = [f"{result.scenario} on {result.model} ({result.vehicle}, terrain {result.meta['terrain']}, soil {result.meta['soil']}): "
+             f"{t.t.iloc[-1]:.2f} s, {len(t)} rows"]
+    lines.append(
+        f"  distance {np.hypot(t.x.iloc[-1] - t.x.iloc[0], t.y.iloc[-1] - t.y.iloc[0]):.2f} m, "
+        f"max |ay| {np.abs(t.ay).max():.2f} m/s^2, max |roll| {np.degrees(np.abs(t.roll).max()):.2f} deg, "
+        f"max sinkage {1000 * t[[c for c in t.columns if c.startswith('sinkage_')]].to_numpy().max():.1f} mm"
+    )
+    if "pass_index" in t and t.pass_index.max() > 0:
+        for p, g in t.groupby("pass_index"):
+            sink = g[[c for c in t.columns if c.startswith("sinkage_")]].to_numpy()
+            lines.append(f"  pass {p + 1}: mean sinkage {1000 * sink.mean():.2f} mm, max {1000 * sink.max():.2f} mm")
+    for e in result.events:
+        lines.append(f"  event at {e.t:.2f} s: {e.kind}: {e.detail}")
+    return "\n".join(lines)
+
+
+@main.command()
+@click.option("--json", "as_json", is_flag=True, help="Print the figures as one JSON object.")
+@click.option("--quick", is_flag=True, help="Fewer repetitions (for smoke tests).")
+def bench(as_json, quick):
+    """Measure step costs and real-time factors, as ratios from one run."""
+    import json
+
+    from agro_mj.bench import run_benchmarks
+
+    figures = run_benchmarks(quick=quick, progress=not as_json)
+    if as_json:
+        click.echo(json.dumps(figures, indent=2))
+    else:
+        for key, value in figures.items():
+            click.echo(f"{key:<28} {value}")
+
+
 # --------------------------------------------------------------------------- terrain
 
 

@@ -100,7 +100,9 @@ def soil_load(soil, z, r0, b, z_ground, s_max):
     """Vertical load W [N] of a rigid wheel (radius r0, width b) sunk z [m], leading arc."""
     if z <= 0.0:
         return 0.0
-    x0 = math.sqrt(max(2.0 * r0 * z - z * z, 0.0))
+    # leading arc: from the bottom to where the rim leaves the soil (a quarter circle once
+    # the wheel is sunk deeper than its radius)
+    x0 = r0 if z >= r0 else math.sqrt(2.0 * r0 * z - z * z)
     total = 0.0
     # x = x0 sin(phi), phi in [0, pi/2]: smooth integrand at the arc's end
     for k in range(8):

@@ -63,12 +63,20 @@ def new_chassis_state() -> np.ndarray:
 def wheel_speed_targets(vehicle: Vehicle, speed: float, delta_s: float, rolling_radius: float) -> np.ndarray:
     """Spin-rate targets [rad/s] ``fl fr rl rr`` for chassis speed ``speed`` [m/s] (rear-axle
     centre) turning with the bicycle angle delta_s [rad]: |v + r x p| / R, r = v tan(delta_s)/L."""
-    p = vehicle.corner_positions
+    out = np.empty(4)
+    _wheel_speed_targets(vehicle.corner_positions, vehicle.wheelbase, speed, delta_s, rolling_radius, out)
+    return out
+
+
+@njit(cache=True)
+def _wheel_speed_targets(p, wheelbase, speed, delta_s, rolling_radius, out):
     x_rear = 0.5 * (p[2, 0] + p[3, 0])
-    r = speed * math.tan(delta_s) / vehicle.wheelbase
-    vx = speed - r * p[:, 1]
-    vy = r * (p[:, 0] - x_rear)
-    return math.copysign(1.0, speed) * np.hypot(vx, vy) / rolling_radius
+    r = speed * math.tan(delta_s) / wheelbase
+    sign = 1.0 if speed >= 0.0 else -1.0
+    for k in range(4):
+        vx = speed - r * p[k, 1]
+        vy = r * (p[k, 0] - x_rear)
+        out[k] = sign * math.sqrt(vx * vx + vy * vy) / rolling_radius
 
 
 @njit(cache=True)

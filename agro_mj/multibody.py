@@ -227,7 +227,8 @@ class MultibodyPlant:
     @property
     def bogged(self) -> list[str]:
         """Wheels sunk deeper than their radius during the last `advance`."""
-        return [w for k, w in enumerate(C.WHEELS) if self.status[ST_BOGGED] >> k & 1]
+        mask = int(self.status[ST_BOGGED])
+        return [w for k, w in enumerate(C.WHEELS) if mask >> k & 1] if mask else []
 
     def sync_hfield(self) -> None:
         """Copy the rutted heightfield into the MuJoCo model (collision and render)."""
@@ -403,3 +404,17 @@ def _observe(xipos, xmat, qpos, qvel, sensordata, accel_adr, gravity, chassis, w
     for k in range(4):
         row[base + 36 + 2 * k] = motor[k]
         row[base + 37 + 2 * k] = brakes[k]
+
+
+_mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
+
+
+@njit(cache=True)
+def _bare(pm, pd, n):
+    for _ in range(n):
+        _mj_step(pm, pd)
+
+
+def bare_steps(model: mujoco.MjModel, data: mujoco.MjData, n: int) -> None:
+    """n plain ``mj_step`` calls from compiled code (the benchmark's reference step)."""
+    _bare(model._address, data._address, n)

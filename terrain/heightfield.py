@@ -23,7 +23,7 @@ border).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numba
 import numpy as np
@@ -52,7 +52,7 @@ class Heightfield:
     heights: np.ndarray
     spacing: tuple[float, float]
     origin: tuple[float, float] = (0.0, 0.0)
-    source: str = field(default="", compare=False)
+    source: str = ""
 
     def __post_init__(self) -> None:
         where = f" (from {self.source})" if self.source else ""

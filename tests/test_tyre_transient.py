@@ -137,7 +137,9 @@ def test_transient_slip_class(robot):
     assert np.all(ts.u == 0.0) and np.all(ts.v == 0.0)
     with pytest.raises(ValueError, match="fz"):
         ts.step(0.0, 0.0, 1.0, np.nan, 1e-3)
-    with pytest.raises(ValueError, match="4 values"):
+    with pytest.raises(ValueError, match="broadcast"):
         ts.step(np.zeros(3), 0.0, 1.0, 250.0, 1e-3)
+    with pytest.raises(ValueError, match="4 values"):
+        ts.step(np.zeros((2, 4)), 0.0, 1.0, 250.0, 1e-3)
     k, a = ts.step(0.1, 0.1, 1.0, 0.0, 1e-3)  # unloaded wheel: states reset
     assert np.all(k == 0.0) and np.all(ts.u == 0.0)

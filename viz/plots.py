@@ -96,7 +96,7 @@ def _scale_bar_length(span: float) -> float:
 
 def terrain_relief(heightfield, path: str | Path, soil_map=None, title: str = "") -> Path:
     """Shaded relief (hill shading from the north-west) of ``heightfield`` with a colour bar of
-    height [m] and a scale bar; with ``soil_map`` (a ``SoilMap`` of several soils) a second panel
+    height [m] and a scale bar, titled ``title`` (default: the file it came from); with ``soil_map`` (a ``SoilMap`` of several soils) a second panel
     shows which soil lies where."""
     hf = heightfield
     x0, x1, y0, y1 = hf.extent
@@ -123,8 +123,8 @@ def terrain_relief(heightfield, path: str | Path, soil_map=None, title: str = ""
                                   frameon=False, size_vertical=(y1 - y0) / 150))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    name = f" {Path(hf.source).name}" if hf.source else ""
-    ax.set_title(f"terrain{name}: {z.shape[1]} x {z.shape[0]} nodes at {hf.spacing[0]:g} m, relief {span * 100:.1f} cm")
+    name = title or (Path(hf.source).name if hf.source else "terrain")
+    ax.set_title(f"{name}: {z.shape[1]} x {z.shape[0]} nodes at {hf.spacing[0]:g} m, relief {span * 100:.1f} cm")
     if show_soil:
         _soil_panel(fig, axes[1, 0], soil_map, extent)
     fig.tight_layout()

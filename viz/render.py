@@ -17,6 +17,7 @@ import numpy as np
 
 from agro_mj import constants as C
 from agro_mj.result import Result
+from terrain.heightfield import Heightfield
 
 FORCE_SCALE = (1.0 / 1000.0, 1.0 / 200.0)
 """Default arrow lengths per newton [m/N]: (vertical load, ground-plane force); a 250 N wheel
@@ -113,6 +114,27 @@ def wheel_forces(result: Result, times: np.ndarray) -> np.ndarray:
     cols = [f"{s}_{w}" for w in C.WHEELS for s in ("fx", "fy", "fz")]
     rows = result.table[cols].to_numpy(dtype=np.float64)
     return interpolate_rows(result.t, rows, times).reshape(len(times), len(C.WHEELS), 3)
+
+
+def coarsen_heightfield(hf: Heightfield, max_nodes: int, bounds: tuple[float, float, float, float] | None = None
+                        ) -> Heightfield:
+    """A copy of ``hf`` cropped to ``bounds = (xmin, xmax, ymin, ymax)`` [m] (when given) and
+    subsampled by a whole stride so it has at most ``max_nodes`` nodes, for drawing: a CPU
+    renderer spends roughly 1-3 µs per height-field node and pass on every frame."""
+    dx, dy = hf.spacing
+    x0, y0 = hf.origin
+    ny, nx = hf.shape
+    i0, i1, j0, j1 = 0, nx, 0, ny
+    if bounds is not None:
+        xmin, xmax, ymin, ymax = bounds
+        i0 = int(np.clip(np.floor((xmin - x0) / dx), 0, nx - 2))
+        i1 = int(np.clip(np.ceil((xmax - x0) / dx) + 1, i0 + 2, nx))
+        j0 = int(np.clip(np.floor((ymin - y0) / dy), 0, ny - 2))
+        j1 = int(np.clip(np.ceil((ymax - y0) / dy) + 1, j0 + 2, ny))
+    n = (i1 - i0) * (j1 - j0)
+    s = max(1, int(np.ceil(np.sqrt(n / max(max_nodes, 4)))))
+    sx, sy = min(s, i1 - i0 - 1), min(s, j1 - j0 - 1)  # keep >= 2 nodes per axis
+    return Heightfield(hf.heights[j0:j1:sy, i0:i1:sx], (sx * dx, sy * dy), (x0 + i0 * dx, y0 + j0 * dy), hf.source)
 
 
 class FrameRenderer:

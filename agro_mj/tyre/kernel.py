@@ -164,7 +164,7 @@ def mf_forces(P, fz, kappa, alpha, gamma, vx, pressure):
     a = min(max(s * alpha, P[I_ALPMIN]), P[I_ALPMAX])
     g = min(max(s * gamma, P[I_CAMMIN]), P[I_CAMMAX])
     ta = math.tan(a)
-    ca = abs(math.cos(a))  # cos(alpha') of 4.E6: Vcx/Vc for Vcy = tan(alpha)*|Vcx|
+    ca = 1.0 / math.sqrt(1.0 + ta * ta)  # cos(alpha') of 4.E6: Vcx/Vc for Vcy = tan(alpha)*|Vcx|
     gs = math.sin(g)
     p, dpi = _pressure(P, pressure)
     dfz = (fzc - P[I_DRV_FZ0P]) * P[I_DRV_INV_FZ0P]
