@@ -2,6 +2,18 @@
 
 Two plants of one robot (a MuJoCo multibody plant with our tyre-soil forces, and the
 paper's 14-DOF analytic model), scenario playback, terrain experiments and comparison.
+
+``agro_mj.simulate`` and ``agro_mj.SimulationError`` are loaded on first use, so that
+``import agro_mj`` stays light.
 """
 
 __version__ = "0.1.0"
+__all__ = ["simulate", "SimulationError", "__version__"]
+
+
+def __getattr__(name):
+    if name in ("simulate", "SimulationError"):
+        from agro_mj import simulation
+
+        return getattr(simulation, name)
+    raise AttributeError(f"module 'agro_mj' has no attribute {name!r}")

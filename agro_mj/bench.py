@@ -30,7 +30,7 @@ def bench_multibody(quick: bool = False) -> dict:
     at 1 kHz, simulated time / wall time, everything included)."""
     from agro_mj.drive import MODE_DRIVE, wheel_speed_targets
     from agro_mj.multibody import MultibodyPlant, bare_steps
-    from agro_mj.simulate import simulate
+    from agro_mj.simulation import simulate
     from agro_mj.vehicle import load
     from terrain.presets import load_terrain
     from terrain.soil import get_soil

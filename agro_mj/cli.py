@@ -107,7 +107,7 @@ def run(scenario, model, vehicle, terrain, soil, speed, duration, dt, sets, out,
         raise click.UsageError("give a SCENARIO (agro-mj run --list lists them)")
     if out and not out.endswith((".csv", ".parquet")):
         raise click.BadParameter(f"{out!r} must end in .csv or .parquet", param_hint="--out")
-    from agro_mj.simulate import SimulationError, simulate
+    from agro_mj.simulation import SimulationError, simulate
 
     try:
         result = simulate(scenario, model=model, vehicle=vehicle, terrain=terrain, soil=soil, speed=speed,

@@ -23,9 +23,10 @@ Per wheel (``wheel_contact``, compiled with numba, scalar, allocation-free):
 5. forces: MF 6.1 combined-slip Fx, Fy, Mz, Mx, My at Fz. On soil the horizontal force is
    bounded by the soil's shear strength (c A + Fz tan(phi)) times the patch-mean
    Janosi-Hanamoto factor 1 - K/j (1 - exp(-j/K)), j = slip * contact length. Compaction
-   resistance Rc = b int_0^z p ds opposes travel (smoothly through zero speed).
-6. wrench: force at the contact point, moment about the wheel centre (the moment arm of the
-   contact point plus the tyre's Mx, My, Mz), world frame.
+   resistance Rc = b int_0^z p ds opposes travel (smoothly through zero speed); it is the
+   horizontal resultant of the radial rim pressure, so it acts through the wheel centre.
+6. wrench: the tyre's force at the contact point, Rc at the centre; moment about the wheel
+   centre (the moment arm of the contact point plus the tyre's Mx, My, Mz), world frame.
 
 Bulldozing resistance is not modelled (small for sinkage << wheel radius; said in docs).
 """
@@ -96,36 +97,44 @@ def soil_pressure(soil, s, b, z_ground, s_max):
 
 
 @njit(cache=True)
-def soil_load(soil, z, r0, b, z_ground, s_max):
-    """Vertical load W [N] of a rigid wheel (radius r0, width b) sunk z [m], leading arc."""
+def soil_load(soil, z, r0, b, z_ground, z_max):
+    """Vertical load W [N] of a rigid wheel (radius r0, width b) sunk z [m], leading arc.
+
+    ``z_max``: the deepest sinkage this wheel reached here; each point of the arc then
+    remembers its own deepest sinkage (the wheel's profile at z_max), so below it the soil
+    responds elastically by the same depth difference z_max - z everywhere.
+    """
     if z <= 0.0:
         return 0.0
     # leading arc: from the bottom to where the rim leaves the soil (a quarter circle once
     # the wheel is sunk deeper than its radius)
     x0 = r0 if z >= r0 else math.sqrt(2.0 * r0 * z - z * z)
+    dz = max(z_max - z, 0.0)
     total = 0.0
     # x = x0 sin(phi), phi in [0, pi/2]: smooth integrand at the arc's end
     for k in range(8):
         phi = 0.25 * math.pi * (_GL_X[k] + 1.0)
         x = x0 * math.sin(phi)
         s = z - r0 + math.sqrt(max(r0 * r0 - x * x, 0.0))
-        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s_max) * math.cos(phi)
+        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s + dz) * math.cos(phi)
     return b * x0 * 0.25 * math.pi * total
 
 
 @njit(cache=True)
-def compaction_resistance(soil, z, b, z_ground, s_max):
-    """Rc = b int_0^z p(s) ds [N], the horizontal force of the pressure on the leading arc."""
+def compaction_resistance(soil, z, b, z_ground, z_max):
+    """Rc = b int_0^z p(s) ds [N], the horizontal force of the pressure on the leading arc
+    (memory of the deepest sinkage z_max as in `soil_load`)."""
     if z <= 0.0:
         return 0.0
-    if z_ground <= 0.0 and s_max <= z:
+    if z_ground <= 0.0 and z_max <= z:
         k = soil[S_KC] / b + soil[S_KPHI]
         n = soil[S_N]
         return b * k * z ** (n + 1.0) / (n + 1.0)
+    dz = max(z_max - z, 0.0)
     total = 0.0
     for k in range(8):
         s = 0.5 * z * (_GL_X[k] + 1.0)
-        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s_max)
+        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s + dz)
     return b * 0.5 * z * total
 
 
@@ -147,7 +156,7 @@ def split_penetration(P, soil, delta, r0, b, omega, fx, fy, gamma, pressure, z_g
             lo, hi, g_lo, g_hi = a, c, ga, gc
     side = 0
     z = 0.5 * (lo + hi)
-    tol_f = 1e-7 * (abs(g_lo) + abs(g_hi)) + 1e-9
+    tol_f = 1e-6  # [N]: absolute, so a light wheel on a stiff tyre still converges
     for _ in range(60):
         if g_lo == g_hi:
             z = 0.5 * (lo + hi)
@@ -258,13 +267,15 @@ def wheel_contact(P, soil, centre, axis, vel, omega, h, normal, r0, b, pressure,
             fy *= scale
             mz *= scale
         rc = resist * compaction_resistance(soil, z, b, z_ground, s_max)
-        fx -= rc * min(1.0, max(-1.0, vcx / _V_SMOOTH))
         s_max = max(s_max, z)
-    # wrench: force at the contact point, moment about the centre
+    # wrench: the tyre's force at the contact point, the compaction resistance (the
+    # horizontal resultant of the radial rim pressure) through the wheel centre, so it
+    # brakes the wheel's travel without spinning it; moments about the centre
     Fx = fx * fxv + fy * lxv + fz_damped * nx
     Fy = fx * fyv + fy * lyv + fz_damped * ny
     Fz = fx * fzv + fy * lzv + fz_damped * nz
-    force[0], force[1], force[2] = Fx, Fy, Fz
+    rcx = -rc * min(1.0, max(-1.0, vcx / _V_SMOOTH))
+    force[0], force[1], force[2] = Fx + rcx * fxv, Fy + rcx * fyv, Fz + rcx * fzv
     # lowest point of the sunk wheel: the centre moved along the in-plane down direction
     dx, dy, dz = -(nx - na * ax), -(ny - na * ay), -(nz - na * az)
     dn = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -273,6 +284,7 @@ def wheel_contact(P, soil, centre, axis, vel, omega, h, normal, r0, b, pressure,
     torque[0] = py * Fz - pz * Fy + mx * fxv + my * lxv + mz * nx
     torque[1] = pz * Fx - px * Fz + mx * fyv + my * lyv + mz * ny
     torque[2] = px * Fy - py * Fx + mx * fzv + my * lzv + mz * nz
+    fx += rcx
     state[ST_U] = u
     state[ST_V] = v
     state[ST_ZMAX] = s_max
@@ -297,16 +309,19 @@ def wheel_contact(P, soil, centre, axis, vel, omega, h, normal, r0, b, pressure,
 def static_sinkage(P, soil: np.ndarray, load: float, r0: float, b: float, pressure: float = 0.0) -> tuple[float, float]:
     """(soil sinkage, tyre deflection) [m] of a wheel at rest under ``load`` [N] on flat ground:
     the force balance of step 2 solved for the penetration that carries the load."""
+    rigid = soil[S_RIGID] > 0.5
     lo, hi = 0.0, r0
     for _ in range(200):
         delta = 0.5 * (lo + hi)
         z = split_penetration(P, soil, delta, r0, b, 0.0, 0.0, 0.0, 0.0, pressure, 0.0, 0.0, -1.0)
-        fz = mf_vertical_force(P, delta - z, 0.0, 0.0, 0.0, 0.0, pressure)
+        # the load carried, read on the better-conditioned side of the balance
+        fz = mf_vertical_force(P, delta, 0.0, 0.0, 0.0, 0.0, pressure) if rigid else soil_load(soil, z, r0, b, 0.0, 0.0)
         if fz > load:
             hi = delta
         else:
             lo = delta
         if hi - lo < 1e-12:
             break
-    z = split_penetration(P, soil, 0.5 * (lo + hi), r0, b, 0.0, 0.0, 0.0, 0.0, pressure, 0.0, 0.0, -1.0)
-    return z, 0.5 * (lo + hi) - z
+    delta = 0.5 * (lo + hi)
+    z = split_penetration(P, soil, delta, r0, b, 0.0, 0.0, 0.0, 0.0, pressure, 0.0, 0.0, -1.0)
+    return z, delta - z

@@ -18,6 +18,7 @@ MuJoCo's step plus the compiled tyre-soil kernel, with no Python in between.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 
@@ -29,12 +30,13 @@ from numba import njit, types
 from agro_mj import constants as C
 from agro_mj import contact as K
 from agro_mj.aero import aero_body, pack_aero
+from agro_mj.initial import settled_pose
 from agro_mj.result import PLANT_COLUMNS
 from agro_mj.drive import CP_BF, CP_L, CS_DELTA, ackermann, new_chassis_state, pack_chassis, steering_actuator, wheel_torques
 from agro_mj.tyre import MagicFormula
 from agro_mj.vehicle import Vehicle
 from terrain.heightfield import hf_height_normal
-from terrain.mujoco_hfield import add_hfield_to_spec
+from terrain.mujoco_hfield import add_hfield_to_spec, write_hfield_data
 from terrain.presets import Terrain
 from terrain.ruts import RutMap, rut_depth_k, imprint_k
 from terrain.soil import N_SOIL_PARAMS
@@ -87,7 +89,11 @@ def build_model(vehicle: Vehicle, terrain: Terrain | None = None, rut_reserve: f
             material = floor.material
             spec.delete(floor)
             add_hfield_to_spec(spec, terrain.heightfield, name=C.FLOOR_GEOM, z_reserve=rut_reserve, material=material)
-    return spec.compile()
+    model = spec.compile()
+    if rut_reserve > 0.0:
+        # MuJoCo rescales hfield data to [0, 1] when compiling: write the true heights back
+        write_hfield_data(model, C.FLOOR_GEOM, terrain.heightfield)
+    return model
 
 
 class MultibodyPlant:
@@ -111,6 +117,8 @@ class MultibodyPlant:
         wind: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ):
         self.vehicle = vehicle
+        if ruts:  # ruts edit the ground in place: work on this plant's own copy
+            terrain = dataclasses.replace(terrain, heightfield=terrain.heightfield.copy())
         self.terrain = terrain
         self.soil_map = soil_map
         self.tyre = MagicFormula.from_tir(vehicle.tyre_path)
@@ -156,31 +164,23 @@ class MultibodyPlant:
     # ------------------------------------------------------------------ state
 
     def reset(self, x: float = 0.0, y: float = 0.0, yaw: float = 0.0, speed: float = 0.0) -> None:
-        """Place the robot at rest-height equilibrium at (x, y) heading ``yaw`` [rad], rolling
-        at ``speed`` [m/s]: each corner's tyre deflection and sinkage carry its static load,
-        springs at their preload (zero travel)."""
+        """Place the robot settled on its wheels (`agro_mj.initial.settled_pose`) at (x, y)
+        heading ``yaw`` [rad], rolling at ``speed`` [m/s]."""
         v, m, d = self.vehicle, self.model, self.data
         mujoco.mj_resetData(m, d)
         self.cs[:] = new_chassis_state()
         self.cstate[:] = 0.0
         self.diag[:] = 0.0
         self.status[:] = 0
-        loads = v.static_wheel_loads
+        pose = settled_pose(v, self.tyre.packed, self.hf, self.soil_map, x, y, yaw)
+        self.cstate[:, K.ST_Z] = pose.sinkage
+        self.cstate[:, K.ST_ZMAX] = pose.sinkage if speed == 0.0 else 0.0
+        d.qpos[0:3] = (x, y, pose.z)
+        d.qpos[3:7] = pose.quaternion()
+        d.qpos[self.susp_qadr] = pose.travel
         c, s = math.cos(yaw), math.sin(yaw)
-        heights = []
-        for k in range(4):
-            px, py = v.corner_positions[k, 0], v.corner_positions[k, 1]
-            wx, wy = x + c * px - s * py, y + s * px + c * py
-            ground = hf_height_normal(self.hf.heights, self.hf.meta, wx, wy)[0]
-            soil = self.soil_map.soil_at(wx, wy)
-            z, rho = K.static_sinkage(self.tyre.packed, soil, loads[k], v.wheel_radius, v.wheel_width)
-            heights.append(ground + v.wheel_radius - rho - z)
-            self.cstate[k, K.ST_Z] = z
-            self.cstate[k, K.ST_ZMAX] = z if speed == 0.0 else 0.0
-        z0 = float(np.mean(heights))
-        d.qpos[0:3] = (x, y, z0)
-        d.qpos[3:7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
         d.qvel[0:3] = (speed * c, speed * s, 0.0)
+        loads = v.static_wheel_loads
         for k in range(4):
             re = self.tyre.effective_radius(loads[k], speed / v.wheel_radius)
             d.qvel[self.wheel_dadr[k]] = speed / float(re)
@@ -233,8 +233,6 @@ class MultibodyPlant:
     def sync_hfield(self) -> None:
         """Copy the rutted heightfield into the MuJoCo model (collision and render)."""
         if self.hfield_dirty and self.hfield_id >= 0:
-            from terrain.mujoco_hfield import write_hfield_data
-
             write_hfield_data(self.model, self.hfield_id, self.hf)
             self.hfield_dirty = False
 

@@ -129,6 +129,7 @@ class Vehicle:
     unsprung_mass: np.ndarray  # per corner: suspension, knuckle and wheel bodies [kg]
     wheel_mass: np.ndarray  # the spinning wheel body alone [kg]
     wheel_spin_inertia: np.ndarray  # about the spin axis [kg m^2]
+    wheel_spin_damping: np.ndarray  # bearing viscous drag of the wheel hinges [N m s/rad]
     corner_positions: np.ndarray  # (4, 3) wheel centres at zero travel, body frame [m]
     wheel_radius: float  # unloaded, from the wheel geom [m]
     wheel_width: float  # [m]
@@ -422,6 +423,7 @@ def load_toml(toml_path: Path) -> Vehicle:
         unsprung_mass=np.array(unsprung),
         wheel_mass=np.array(wheel_mass),
         wheel_spin_inertia=np.array(spin_inertia),
+        wheel_spin_damping=np.array([model.dof_damping[model.jnt_dofadr[model.joint(C.WHEEL[w]).id]] for w in C.WHEELS]),
         corner_positions=corners,
         wheel_radius=radius,
         wheel_width=2.0 * half_width,

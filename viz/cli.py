@@ -1,9 +1,129 @@
-"""``agro-mj`` subcommands that render: added to the root group by ``register``."""
+"""``agro-mj`` subcommands that render: added to the root group by ``register``.
+
+``agro-mj play SCENARIO`` (video, rerun recording, comparison figure) and
+``agro-mj terrain show NAME`` (shaded relief PNG). Every option is checked before anything is
+simulated (`viz.playback.prepare`).
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
+
+from agro_mj import constants as C
+
+
+def _size(ctx, param, value: str) -> tuple[int, int]:
+    from viz.playback import PlaybackOptionError, parse_size
+
+    try:
+        return parse_size(value)
+    except PlaybackOptionError as exc:
+        raise click.BadParameter(str(exc), ctx=ctx, param=param) from exc
+
+
+def _camera(ctx, param, value: str) -> str:
+    if value not in C.CAMERAS:
+        raise click.BadParameter(f"unknown camera {value!r}; cameras: {', '.join(C.CAMERAS)}", ctx=ctx, param=param)
+    return value
+
+
+def _settings(ctx, param, values: tuple[str, ...]) -> dict[str, str]:
+    out = {}
+    for item in values:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise click.BadParameter(f"{item!r} is not key=value", ctx=ctx, param=param)
+        out[key.strip()] = value.strip()
+    return out
+
+
+_PARAM_HINTS = {"scenario": "SCENARIO", "set": "--set", "out": "--out"}
+
+
+@click.command("play")
+@click.argument("scenario")
+@click.option("--model", type=click.Choice(["multibody", "analytic", "both"]), default="both", show_default=True,
+              help="Plant(s) to run; the video shows the first.")
+@click.option("--video", type=click.Path(dir_okay=False, path_type=Path), help="MP4 path [default: OUT/SCENARIO.mp4].")
+@click.option("--rrd", type=click.Path(dir_okay=False, path_type=Path),
+              help="rerun recording path [default: OUT/SCENARIO.rrd].")
+@click.option("--camera", default="chase", show_default=True, callback=_camera,
+              help=f"MJCF camera: {', '.join(C.CAMERAS)}.")
+@click.option("--size", default="640x480", show_default=True, callback=_size, help="Video size WIDTHxHEIGHT [px].")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True, max=240), default=30.0, show_default=True,
+              help="Video frame rate [1/s].")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("."), show_default=True,
+              help="Folder for the outputs.")
+@click.option("--vehicle", default=C.DEFAULT_VEHICLE, show_default=True, help="Robot name or vehicle.toml path.")
+@click.option("--terrain", help="Terrain preset or heightfield file (scenario default when omitted).")
+@click.option("--soil", help="Soil preset (scenario default when omitted).")
+@click.option("--speed", type=float, help="Target speed [m/s].")
+@click.option("--duration", type=float, help="Simulated time [s].")
+@click.option("--set", "settings", multiple=True, callback=_settings, metavar="KEY=VALUE",
+              help="Scenario parameter (repeatable).")
+@click.option("--markers/--no-markers", default=False, show_default=True,
+              help="Draw contact points and tyre force arrows.")
+@click.option("--shadows/--no-shadows", default=None,
+              help="Shadows [default: on over flat ground, off over height fields].")
+def play_command(scenario, model, video, rrd, camera, size, fps, out, vehicle, terrain, soil, speed, duration,
+                 settings, markers, shadows) -> None:
+    """Simulate SCENARIO and play it back: MP4 video, rerun recording, comparison figure."""
+    from viz.playback import PlaybackOptionError, execute, prepare
+
+    try:
+        plan = prepare(scenario, model=model, video=video, rrd=rrd, camera=camera, size=size, fps=fps, out=out,
+                       vehicle=vehicle, terrain=terrain, soil=soil, speed=speed, duration=duration, params=settings)
+    except PlaybackOptionError as exc:
+        raise click.BadParameter(str(exc), param_hint=_PARAM_HINTS.get(exc.param, f"--{exc.param}")) from exc
+    try:
+        pb = execute(plan, markers=markers, shadows=shadows, progress=True)
+    except (RuntimeError, ValueError, OSError, ImportError) as exc:  # a plant or renderer fault: one clear line
+        raise click.ClickException(f"{type(exc).__name__}: {exc}") from exc
+    for note in pb.notes:
+        click.echo(f"note: {note}", err=True)
+    p = pb.paths
+    click.echo(f"video      {p['video']}  ({pb.frames} frames; open with any player, e.g. `mpv {p['video']}`)")
+    click.echo(f"recording  {p['rrd']}  (open with `rerun {p['rrd']}`)")
+    if "figure" in p:
+        click.echo(f"comparison {p['figure']}")
+    if "table" in p:
+        click.echo(f"table      {p['table']}")
+    t = pb.timings
+    click.echo("time [s]   " + ", ".join(f"{k} {v:.1f}" for k, v in t.items()))
+
+
+@click.command("show")
+@click.argument("name")
+@click.option("--png", type=click.Path(dir_okay=False, path_type=Path), help="Output image [default: NAME.png].")
+def terrain_show(name: str, png: Path | None) -> None:
+    """Draw terrain NAME (preset or heightfield file) as a shaded relief with its soil map."""
+    from terrain.presets import load_terrain
+
+    from viz.playback import PlaybackOptionError, check_writable
+    from viz.plots import terrain_relief
+
+    png = png or Path(f"{Path(name).stem}.png")
+    try:
+        check_writable(png, "png")
+    except PlaybackOptionError as exc:
+        raise click.BadParameter(str(exc), param_hint="--png") from exc
+    try:
+        t = load_terrain(name)
+    except (KeyError, ValueError, OSError) as exc:
+        raise click.BadParameter(str(exc), param_hint="NAME") from exc
+    hf = t.heightfield
+    terrain_relief(hf, png, t.soil_map, title=t.name or Path(name).name)
+    x0, x1, y0, y1 = hf.extent
+    click.echo(f"{t.name or name}: {hf.shape[1]} x {hf.shape[0]} nodes at {hf.spacing[0]:g} x {hf.spacing[1]:g} m, "
+               f"x {x0:g}..{x1:g} m, y {y0:g}..{y1:g} m, heights {hf.heights.min():.3f}..{hf.heights.max():.3f} m")
+    click.echo(f"wrote {png}")
 
 
 def register(root: click.Group) -> None:
     """Attach the viz commands to the ``agro-mj`` root group (entry point ``agro_mj.cli``)."""
+    root.add_command(play_command)
+    group = root.commands.get("terrain")
+    if isinstance(group, click.Group):
+        group.add_command(terrain_show)

@@ -9,7 +9,7 @@ rate) to them; `result_frames` does both for a whole `Result`.
 
 from __future__ import annotations
 
-import os
+import sys
 from collections.abc import Iterator
 
 import mujoco
@@ -26,6 +26,10 @@ load draws 0.25 m, a 40 N traction or side force 0.2 m."""
 MARKER_OFFSET = 0.04
 """Markers are drawn this far [m] outboard of the tyre's side wall so the tyre does not hide them."""
 
+CONE_SIZE = (0.04, 0.15)
+"""Radius and half-height [m] of the course cones drawn in the video."""
+
+_CONE_RGBA = np.array([1.0, 0.45, 0.0, 1.0], dtype=np.float32)
 _CONTACT_RGBA = np.array([0.95, 0.15, 0.1, 1.0], dtype=np.float32)
 _LOAD_RGBA = np.array([1.0, 0.85, 0.1, 1.0], dtype=np.float32)
 _TRACTION_RGBA = np.array([0.1, 0.8, 0.95, 1.0], dtype=np.float32)
@@ -37,21 +41,31 @@ class RenderError(RuntimeError):
 
 
 def require_egl() -> None:
-    """Raise `RenderError` unless MuJoCo's GL context class is the EGL one.
+    """Make sure ``mujoco.Renderer`` will open an EGL context; raise `RenderError` if it cannot.
 
-    MuJoCo picks its backend from ``MUJOCO_GL`` when it is first imported; ``import viz``
-    before anything imports ``mujoco`` (or export ``MUJOCO_GL=egl``)."""
-    from mujoco import gl_context
-
-    cls = getattr(gl_context, "GLContext", None)
+    MuJoCo picks its backend from ``MUJOCO_GL`` when it is first imported (``import viz`` before
+    anything imports ``mujoco`` sets ``egl``). When mujoco was imported with ``MUJOCO_GL``
+    unset (its default, GLFW, needs a display) the backend is switched to EGL here; a backend
+    chosen explicitly (``glfw``, ``osmesa`` ...) is an error."""
+    glc = sys.modules[mujoco.Renderer.__module__].gl_context  # the module the Renderer reads
+    cls = getattr(glc, "GLContext", None)
     module = getattr(cls, "__module__", "") or ""
-    if cls is None or not module.startswith("mujoco.egl"):
-        backend = os.environ.get("MUJOCO_GL", "<unset>")
-        raise RenderError(
-            f"off-screen rendering needs MuJoCo's EGL backend, but mujoco was imported with "
-            f"MUJOCO_GL={backend!r} (GL context {module or 'none'}); set MUJOCO_GL=egl before "
-            f"mujoco is first imported (importing viz first does that)"
-        )
+    if module.startswith("mujoco.egl"):
+        return
+    chosen = getattr(glc, "_MUJOCO_GL", None)
+    if chosen == "":
+        try:
+            from mujoco.egl import GLContext
+        except (ImportError, OSError) as exc:
+            raise RenderError(f"no EGL found for off-screen rendering ({exc}); install an EGL driver "
+                              f"(e.g. libegl1 + libgl1-mesa-dri for Mesa's CPU renderer)") from exc
+        glc.GLContext = GLContext
+        return
+    raise RenderError(
+        f"off-screen rendering needs MuJoCo's EGL backend, but mujoco was imported with "
+        f"MUJOCO_GL={chosen!r} (GL context {module or 'none'}); set MUJOCO_GL=egl before "
+        f"mujoco is first imported (importing viz first does that)"
+    )
 
 
 def frame_times(t: np.ndarray, fps: float) -> np.ndarray:
@@ -140,12 +154,14 @@ def coarsen_heightfield(hf: Heightfield, max_nodes: int, bounds: tuple[float, fl
 class FrameRenderer:
     """Renders ``model`` from camera ``camera`` (name or id; -1 = MuJoCo's free camera) at
     ``width`` x ``height`` px. ``shadows``/``reflections``/``skybox`` switch the costly passes
-    (shadows roughly double the frame time on a CPU renderer). The model's off-screen buffer
+    (shadows roughly double the frame time on a CPU renderer). ``cones`` (n, 3) [m] are the
+    base points of course cones drawn in every frame. The model's off-screen buffer
     (``vis.global_.offwidth/offheight``) is enlarged when the size needs it. Use as a context
     manager or call `close`."""
 
     def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, camera: str | int = "chase",
-                 *, shadows: bool = True, reflections: bool = False, skybox: bool = True, max_geom: int = 2000):
+                 *, shadows: bool = True, reflections: bool = False, skybox: bool = True,
+                 cones: np.ndarray | None = None, max_geom: int = 2000):
         if width <= 0 or height <= 0:
             raise ValueError(f"size {width}x{height} must be positive")
         require_egl()
@@ -162,6 +178,7 @@ class FrameRenderer:
                 f"driver (e.g. libegl1 + libgl1-mesa-dri for Mesa's CPU renderer) or use a GPU"
             ) from exc
         self._data = mujoco.MjData(model)
+        self._cones = np.zeros((0, 3)) if cones is None else np.asarray(cones, dtype=np.float64).reshape(-1, 3)
         self._option = mujoco.MjvOption()
         flags = self._renderer.scene.flags
         flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
@@ -209,6 +226,10 @@ class FrameRenderer:
         mujoco.mj_comPos(self.model, self._data)
         mujoco.mj_camlight(self.model, self._data)
         self._renderer.update_scene(self._data, self.camera_id, self._option)
+        scene = self._renderer.scene
+        size = np.array([CONE_SIZE[0], CONE_SIZE[0], CONE_SIZE[1]])
+        for base in self._cones[: max(scene.maxgeom - scene.ngeom, 0)]:
+            self._add_geom(mujoco.mjtGeom.mjGEOM_CYLINDER, size, base + [0.0, 0.0, CONE_SIZE[1]], _CONE_RGBA)
         if forces is not None:
             self._add_force_markers(np.asarray(forces, dtype=np.float64), force_scale)
         return self._renderer.render(out=out)

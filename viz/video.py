@@ -1,4 +1,7 @@
-"""H.264 MP4 files from RGB frames, with the ffmpeg binary bundled by imageio-ffmpeg."""
+"""H.264 MP4 files from RGB frames, with the ffmpeg binary bundled by imageio-ffmpeg.
+
+Importing this module points mediapy at that binary (there is no system ffmpeg), so
+``mediapy.read_video`` works after it too."""
 
 from __future__ import annotations
 
@@ -13,8 +16,7 @@ DEFAULT_CRF = 23.0
 """x264 constant rate factor (lower = better and larger; 23 is x264's default)."""
 
 
-def _use_bundled_ffmpeg() -> None:
-    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
 
 
 def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: float, *, crf: float = DEFAULT_CRF) -> int:
@@ -25,7 +27,6 @@ def write_mp4(frames: Iterable[np.ndarray], path: str | Path, fps: float, *, crf
         raise ValueError(f"fps={fps!r} must be > 0")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _use_bundled_ffmpeg()
     it = iter(frames)
     first = next(it, None)
     if first is None:

@@ -41,11 +41,11 @@ def _sgn(x):
 
 
 @_jit
-def _pressure(P, pressure):
-    """(pressure clipped to [PRESMIN, PRESMAX] [Pa], dpi = (p - p0)/p0 [-])."""
+def _dpi(P, pressure):
+    """dpi = (p - p0)/p0 [-] of the pressure [Pa] (<= 0: INFLPRES) clipped to [PRESMIN, PRESMAX]."""
     p = pressure if pressure > 0.0 else P[I_INFLPRES]
     p = min(max(p, P[I_PRESMIN]), P[I_PRESMAX])
-    return p, (p - P[I_NOMPRES]) * P[I_DRV_INV_NOMPRES]
+    return (p - P[I_NOMPRES]) * P[I_DRV_INV_NOMPRES]
 
 
 @_jit
@@ -166,7 +166,7 @@ def mf_forces(P, fz, kappa, alpha, gamma, vx, pressure):
     ta = math.tan(a)
     ca = 1.0 / math.sqrt(1.0 + ta * ta)  # cos(alpha') of 4.E6: Vcx/Vc for Vcy = tan(alpha)*|Vcx|
     gs = math.sin(g)
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     dfz = (fzc - P[I_DRV_FZ0P]) * P[I_DRV_INV_FZ0P]
     w = _low_speed_weight(P, avx)
     # friction decay with slip speed (4.E7), Amu = 1 as MFeval/TNO (4.E8: lambda' = lambda*)
@@ -259,7 +259,7 @@ def mf_slip_stiffnesses(P, fz, gamma, pressure):
         return 0.0, 0.0
     fzc = min(fz, P[I_FZMAX])
     rz = fz / fzc
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     dfz = (fzc - P[I_DRV_FZ0P]) * P[I_DRV_INV_FZ0P]
     g = min(max(gamma, P[I_CAMMIN]), P[I_CAMMAX])
     return _kxk(P, fzc, dfz, dpi) * rz, _kya(P, fzc, math.sin(g), dpi) * rz
@@ -300,7 +300,7 @@ def mf_relaxation_lengths(P, fz, gamma, pressure):
         return P[I_DRV_SIGMA_MIN], P[I_DRV_SIGMA_MIN]
     fzc = min(fz, P[I_FZMAX])
     rz = fz / fzc
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     dfz = (fzc - P[I_DRV_FZ0P]) * P[I_DRV_INV_FZ0P]
     g = min(max(gamma, P[I_CAMMIN]), P[I_CAMMAX])
     return _sigmas(P, fzc, rz, dfz, dpi, g, _kxk(P, fzc, dfz, dpi), _kya(P, fzc, math.sin(g), dpi))
@@ -344,7 +344,7 @@ def slip_state_step(P, u, v, vsx, vsy, vx, fz, gamma, pressure, dt):
         return 0.0, 0.0, 0.0, 0.0
     fzc = min(fz, P[I_FZMAX])
     rz = fz / fzc
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     dfz = (fzc - P[I_DRV_FZ0P]) * P[I_DRV_INV_FZ0P]
     g = min(max(gamma, P[I_CAMMIN]), P[I_CAMMAX])
     gs = math.sin(g)
@@ -385,7 +385,7 @@ def mf_vertical_force(P, deflection, omega, fx, fy, gamma, pressure):
     rho = deflection + r0 * (P[I_Q_RE0] - 1.0 + P[I_Q_V1] * x * x)
     if not (rho > 0.0):
         return 0.0
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     fxn = P[I_Q_FCX] * fx * P[I_DRV_INV_FNOMIN]
     fyn = P[I_Q_FCY] * fy * P[I_DRV_INV_FNOMIN]
     corr = 1.0 + P[I_Q_V2] * abs(x) - fxn * fxn - fyn * fyn
@@ -403,7 +403,7 @@ def mf_vertical_stiffness(P, deflection, omega, fx, fy, gamma, pressure):
     rho = deflection + r0 * (P[I_Q_RE0] - 1.0 + P[I_Q_V1] * x * x)
     if not (rho > 0.0):
         return 0.0
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     fxn = P[I_Q_FCX] * fx * P[I_DRV_INV_FNOMIN]
     fyn = P[I_Q_FCY] * fy * P[I_DRV_INV_FNOMIN]
     corr = 1.0 + P[I_Q_V2] * abs(x) - fxn * fxn - fyn * fyn
@@ -426,7 +426,7 @@ def mf_effective_radius(P, fz, omega, pressure):
     """
     r0 = P[I_UNLOADED_RADIUS]
     x = omega * r0 * P[I_DRV_INV_LONGVL]
-    p, dpi = _pressure(P, pressure)
+    dpi = _dpi(P, pressure)
     fzn = max(fz, 0.0) * P[I_DRV_INV_FNOMIN]
     cz = P[I_DRV_CZ] * (1.0 + P[I_PFZ1] * dpi)
     return (r0 * (P[I_Q_RE0] + P[I_Q_V1] * x * x)

@@ -1,0 +1,261 @@
+"""Compare the two plants on one scenario, signal by signal (the paper's Fig. 6 / Table 3).
+
+    >>> from agro_mj.compare import compare
+    >>> c = compare("dlc", steer="closed", soil="sandy_loam")      # doctest: +SKIP
+    >>> c.to_json()["signals"]["yaw_rate"]["mae"]                  # doctest: +SKIP
+
+- ``steer="closed"``: each plant under its own closed-loop driver (a fresh driver object
+  each, as `agro_mj.simulate` builds one per run) -- what the paper compares with CarSim;
+- ``steer="replay"``: the analytic plant is fed the multibody run's recorded speed, steering
+  and mode commands (`agro_mj.driver.Replay`), so the differences are the mechanics alone.
+
+The multibody plant is the reference: errors are analytic minus multibody. `effect_budget`
+measures how much of the difference each physical effect the paper's model lacks explains
+(``docs/comparison.md``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from agro_mj import constants as C
+from agro_mj import metrics
+from agro_mj.driver import Replay
+from agro_mj.result import Result
+
+STEER_MODES = ("closed", "replay")
+
+# name -> (function of a result table, unit)
+SIGNALS: dict[str, tuple] = {
+    "steer": (lambda t: np.degrees(t["steer"].to_numpy()), "deg"),
+    "yaw_rate": (lambda t: np.degrees(t["wz"].to_numpy()), "deg/s"),
+    "roll": (lambda t: np.degrees(t["roll"].to_numpy()), "deg"),
+    "ay": (lambda t: t["ay"].to_numpy(), "m/s^2"),
+    "sideslip": (lambda t: np.degrees(np.arctan2(t["vy"].to_numpy(), t["vx"].to_numpy())), "deg"),
+    "pitch": (lambda t: np.degrees(t["pitch"].to_numpy()), "deg"),
+    **{f"fz_{w}": ((lambda t, c=f"fz_{w}": t[c].to_numpy()), "N") for w in C.WHEELS},
+    **{f"sinkage_{w}": ((lambda t, c=f"sinkage_{w}": 1000.0 * t[c].to_numpy()), "mm") for w in C.WHEELS},
+}
+HEADLINE = ("steer", "yaw_rate", "roll", "ay")
+# closed-loop targets for the default dlc (MAE), same units as SIGNALS
+TARGETS = {"yaw_rate": 0.2, "roll": 0.2, "ay": 0.3, "steer": 0.1}
+# the paper's MATLAB-vs-CarSim MAE (Table 3), for the table a person reads
+PAPER_MAE = {"steer": 0.327, "yaw_rate": 0.677, "roll": 0.691, "ay": 0.944}
+
+
+@dataclass
+class Comparison:
+    """Both runs and the per-signal errors (analytic minus multibody).
+
+    ``signals``: name -> {"mae", "rmse", "max", "t_max", "n", "unit"}. ``errors``: what stopped
+    either run early (the signals then cover the rows both have)."""
+
+    scenario: str
+    mode: str
+    multibody: Result
+    analytic: Result
+    signals: dict = field(default_factory=dict)
+    errors: dict = field(default_factory=dict)
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def results(self) -> tuple[Result, Result]:
+        return self.multibody, self.analytic
+
+    def to_json(self) -> dict:
+        """``{"scenario", "mode", "signals": {name: {"mae", "rmse", "max", "unit", ...}}, ...}``
+        (a JSON-serialisable dict; ``json.dumps`` it to write)."""
+        return {
+            "scenario": self.scenario,
+            "mode": self.mode,
+            "signals": {k: dict(v) for k, v in self.signals.items()},
+            "targets": {k: {"mae_max": v, "met": bool(self.signals[k]["mae"] <= v)}
+                        for k, v in TARGETS.items() if k in self.signals},
+            "errors": dict(self.errors),
+            "meta": dict(self.meta),
+        }
+
+    @property
+    def table(self) -> pd.DataFrame:
+        """One row per signal: signal, unit, mae, rmse, max, t_max."""
+        rows = [{"signal": k, "unit": v["unit"], "mae": v["mae"], "rmse": v["rmse"], "max": v["max"],
+                 "t_max": v["t_max"]} for k, v in self.signals.items()]
+        return pd.DataFrame(rows)
+
+    def to_csv(self, path, **kwargs):
+        """Write `table` as CSV (what ``viz.playback`` saves beside a video)."""
+        return self.table.to_csv(path, **kwargs)
+
+    def format_table(self) -> str:
+        """The table a person reads: MAE, RMSE, max per signal, and the targets."""
+        lines = [f"{self.scenario} ({self.mode} loop): analytic - multibody"
+                 + (f", soil {self.meta['soil']}" if self.meta.get("soil") else ""),
+                 f"  {'signal':<12} {'unit':<7} {'MAE':>9} {'RMSE':>9} {'max':>9}  target / paper MAE"]
+        for name, s in self.signals.items():
+            note = ""
+            if name in TARGETS:
+                ok = "ok" if s["mae"] <= TARGETS[name] else "MISSED"
+                note = f"  <= {TARGETS[name]:g} {ok} / {PAPER_MAE[name]:g}"
+            lines.append(f"  {name:<12} {s['unit']:<7} {s['mae']:9.4f} {s['rmse']:9.4f} {s['max']:9.4f}{note}")
+        for plant, err in self.errors.items():
+            lines.append(f"  {plant} run stopped early: {err}")
+        return "\n".join(lines)
+
+
+def compare_results(reference: Result, model: Result, mode: str = "closed") -> Comparison:
+    """Per-signal errors of ``model`` against ``reference`` over the rows both have."""
+    a, b = reference.table, model.table
+    n = min(len(a), len(b))
+    a, b = a.iloc[:n], b.iloc[:n]
+    t = a["t"].to_numpy()
+    signals = {}
+    for name, (fn, unit) in SIGNALS.items():
+        s = metrics.signal_errors(fn(a), fn(b), t)
+        s["unit"] = unit
+        signals[name] = s
+    errors = {r.model: r.error for r in (reference, model) if r.error}
+    meta = {"terrain": reference.meta.get("terrain"), "soil": reference.meta.get("soil"), "rows": n}
+    return Comparison(reference.scenario, mode, reference, model, signals, errors, meta)
+
+
+def _run(scenario, model, **kwargs) -> Result:
+    from agro_mj.simulation import SimulationError, simulate
+
+    try:
+        return simulate(scenario, model=model, **kwargs)
+    except SimulationError as exc:  # keep the partial result; the comparison says so
+        return exc.result
+
+
+def compare(
+    scenario,
+    steer: str = "closed",
+    vehicle=C.DEFAULT_VEHICLE,
+    terrain=None,
+    soil=None,
+    speed: float | None = None,
+    duration: float | None = None,
+    dt: float = 1e-3,
+    analytic_options: dict | None = None,
+    **params,
+) -> Comparison:
+    """Run ``scenario`` on both plants and compare them (see the module docstring).
+
+    ``vehicle``, ``terrain``, ``soil``, ``speed``, ``duration``, ``dt`` and the scenario's
+    ``params`` go to both runs; ``analytic_options`` (measurement only) are keyword options of
+    `agro_mj.analytic.AnalyticPlant` (``integrator``, ``camber``, ``effects``). Also takes two
+    `Result`s, ``compare(multibody_result, analytic_result)``, and compares them as they are.
+    """
+    if isinstance(scenario, Result):
+        if not isinstance(steer, Result):
+            raise TypeError("compare(result_a, result_b) needs two Results")
+        return compare_results(scenario, steer, mode="given")
+    if steer not in STEER_MODES:
+        raise ValueError(f"steer must be one of {STEER_MODES}, got {steer!r}")
+    common = dict(vehicle=vehicle, terrain=terrain, soil=soil, speed=speed, duration=duration, dt=dt, **params)
+    reference = _run(scenario, "multibody", **common)
+    driver = None
+    if steer == "replay":
+        t = reference.table
+        driver = Replay(t["t"].to_numpy(), t["speed_cmd"].to_numpy(), t["steer_cmd"].to_numpy(),
+                        t["mode"].to_numpy())
+    with plant_options(analytic=analytic_options):
+        model = _run(scenario, "analytic", driver=driver, **common)
+    return compare_results(reference, model, mode=steer)
+
+
+@contextlib.contextmanager
+def plant_options(analytic: dict | None = None, multibody_edit=None):
+    """Measurement hook: within the block, `agro_mj.simulate` builds its analytic plant with the
+    extra keyword options ``analytic`` and hands each new multibody plant to
+    ``multibody_edit(plant)`` (e.g. to switch an effect off in its MjModel). Not thread-safe;
+    for `effect_budget` and tests. (simulate() has no plant-options argument yet.)"""
+    from agro_mj import simulation
+
+    if not analytic and multibody_edit is None:
+        yield
+        return
+    original = simulation.make_plant
+
+    def make(model, *args, **kwargs):
+        if model == "analytic" and analytic:
+            kwargs.update(analytic)
+        plant = original(model, *args, **kwargs)
+        if model == "multibody" and multibody_edit is not None:
+            multibody_edit(plant)
+        return plant
+
+    simulation.make_plant = make
+    try:
+        yield
+    finally:
+        simulation.make_plant = original
+
+
+# --------------------------------------------------------------------------- effect budget
+
+
+def _mb_stiff_servo(plant) -> None:
+    """Multibody edit: steering servos 10x stiffer and with proportional damping (kinematic-like)."""
+    m = plant.model
+    for a in plant.act_steer:
+        m.actuator_gainprm[a, 0] *= 10.0
+        m.actuator_biasprm[a, 1] *= 10.0
+        m.actuator_forcerange[a] *= 10.0
+
+
+def _mb_no_unsprung_inertia(plant) -> None:
+    """Multibody edit: rotational inertia of the unsprung bodies (uprights, knuckles, wheels
+    but their spin axis) scaled to 1e-3 of its value -- the analytic plant's point masses."""
+    import mujoco
+
+    m = plant.model
+    for w in C.WHEELS:
+        for name in (C.SUSPENSION[w], C.WHEEL[w]) + ((C.STEER[w],) if w in C.FRONT_WHEELS else ()):
+            b = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+            if name == C.WHEEL[w]:
+                # principal axes: keep the spin axis inertia (the largest), shrink the others
+                i = m.body_inertia[b].copy()
+                spin = int(np.argmax(i))
+                keep = i[spin]
+                # MuJoCo requires the triangle inequality: a + b >= c
+                m.body_inertia[b] = 1e-3 * i
+                m.body_inertia[b, spin] = keep
+                others = [j for j in range(3) if j != spin]
+                m.body_inertia[b, others] = 0.5 * keep + 1e-3 * i[others]
+            else:
+                m.body_inertia[b] *= 1e-3
+
+
+EFFECTS = {
+    # name: (analytic options that add it, description)
+    "camber (Eq. 23, analytic only)": ({"camber": False}, "analytic without its camber law (the MJCF has none)"),
+    "unsprung rotational inertia": ({"effects": ("unsprung_inertia",)}, "added to the analytic plant"),
+    "wheel gyroscopics": ({"effects": ("wheel_gyro",)}, "added to the analytic plant"),
+    "steering servo compliance": ({"effects": ("steer_servo",)}, "MJCF position servos added to the analytic plant"),
+    "all of the above": ({"camber": False, "effects": ("unsprung_inertia", "wheel_gyro", "steer_servo")},
+                         "analytic with every effect, without camber"),
+}
+
+
+def effect_budget(scenario: str = "dlc", steer: str = "closed", signals=HEADLINE, **kwargs) -> pd.DataFrame:
+    """MAE of each headline signal for the paper's analytic model and with each effect the
+    multibody plant has and it lacks added (or camber, which only it has, removed): one row
+    per variant, columns ``variant`` and the signals' MAE, plus ``share_<signal>`` = the
+    fraction of the baseline MAE the change removes."""
+    rows = []
+    base = compare(scenario, steer=steer, **kwargs)
+    rows.append({"variant": "paper model (baseline)", **{s: base.signals[s]["mae"] for s in signals}})
+    for name, (options, _) in EFFECTS.items():
+        c = compare(scenario, steer=steer, analytic_options=options, **kwargs)
+        rows.append({"variant": name, **{s: c.signals[s]["mae"] for s in signals}})
+    df = pd.DataFrame(rows)
+    for s in signals:
+        b = df[s].iloc[0]
+        df[f"share_{s}"] = (b - df[s]) / b if b > 0 else math.nan
+    return df

@@ -1,0 +1,60 @@
+"""The initial state both plants start from: the robot settled on its wheels.
+
+Each corner's wheel centre is put at the height where its tyre deflection and soil sinkage
+carry its static load (`agro_mj.contact.static_sinkage`), and the chassis is given the
+height, pitch and roll of the plane through those four points (least squares); what the
+plane cannot fit goes into the suspension travels. Springs then start at their preload, so
+a run starts without a drop.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from agro_mj import contact as K
+from agro_mj.vehicle import Vehicle
+from terrain.heightfield import Heightfield, hf_height_normal
+from terrain.soilmap import SoilMap
+
+
+@dataclass(frozen=True)
+class InitialPose:
+    z: float  # chassis origin height [m]
+    roll: float  # [rad]
+    pitch: float  # [rad]
+    yaw: float  # [rad]
+    travel: np.ndarray  # suspension travel per corner, bump > 0 [m]
+    sinkage: np.ndarray  # soil sinkage per wheel [m]
+    deflection: np.ndarray  # tyre deflection per wheel [m]
+
+    def quaternion(self) -> tuple[float, float, float, float]:
+        """(w, x, y, z) of the ZYX roll/pitch/yaw."""
+        cr, sr = math.cos(self.roll / 2), math.sin(self.roll / 2)
+        cp, sp = math.cos(self.pitch / 2), math.sin(self.pitch / 2)
+        cy, sy = math.cos(self.yaw / 2), math.sin(self.yaw / 2)
+        return (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
+
+
+def settled_pose(vehicle: Vehicle, tyre_packed: np.ndarray, hf: Heightfield, soil_map: SoilMap,
+                 x: float, y: float, yaw: float) -> InitialPose:
+    """The settled pose of the robot whose chassis origin is above (x, y), heading ``yaw``."""
+    loads = vehicle.static_wheel_loads
+    c, s = math.cos(yaw), math.sin(yaw)
+    centre_z, sink, defl = np.zeros(4), np.zeros(4), np.zeros(4)
+    for k in range(4):
+        px, py = vehicle.corner_positions[k, 0], vehicle.corner_positions[k, 1]
+        wx, wy = x + c * px - s * py, y + s * px + c * py
+        h, _, _, nz = hf_height_normal(hf.heights, hf.meta, wx, wy)
+        soil = soil_map.soil_at(wx, wy)
+        sink[k], defl[k] = K.static_sinkage(tyre_packed, soil, loads[k] * nz, vehicle.wheel_radius, vehicle.wheel_width)
+        # the wheel centre sits (r0 - rho - z) from the ground along its normal
+        centre_z[k] = h + (vehicle.wheel_radius - defl[k] - sink[k]) / nz
+    # small-angle plane through the centres: z_k = z0 - x_k pitch + y_k roll (body axes)
+    a = np.column_stack([np.ones(4), -vehicle.corner_positions[:, 0], vehicle.corner_positions[:, 1]])
+    (z0, pitch, roll), *_ = np.linalg.lstsq(a, centre_z, rcond=None)
+    travel = -(centre_z - a @ np.array([z0, pitch, roll]))
+    return InitialPose(float(z0), float(math.atan(roll)), float(math.atan(pitch)), yaw, travel, sink, defl)

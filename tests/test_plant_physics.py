@@ -1,0 +1,248 @@
+"""Physics checks every plant must pass (issues 4 and 5), each against a named reference.
+
+The same test code runs for both plants (PLANTS): a difference between them is a
+difference of mechanics, not of tests.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import agro_mj
+from agro_mj import contact as K
+from agro_mj import vehicle
+from agro_mj.tyre import MagicFormula
+from terrain.soil import get_soil, rigid_wheel_sinkage
+
+PLANTS = ["multibody"]
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return vehicle.load("hunter_se_paper")
+
+
+def _wheels(table, signal, rows=slice(None)):
+    return np.array([table[f"{signal}_{w}"].to_numpy()[rows] for w in ("fl", "fr", "rl", "rr")])
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_static_wheel_loads_match_centre_of_mass(plant, robot):
+    """Statics: at rest on hard flat ground each wheel carries m g times its lever-arm share
+    of the centre of mass position (vehicle.static_wheel_loads), within 2 %."""
+    r = agro_mj.simulate("rest", model=plant, duration=2.0)
+    fz = _wheels(r.table, "fz", slice(-50, None)).mean(axis=1)
+    np.testing.assert_allclose(fz, robot.static_wheel_loads, rtol=0.02)
+    assert fz.sum() == pytest.approx(robot.mass * G, rel=0.01)
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_dry_sand_sinkage_matches_bekker(plant, robot):
+    """Bekker's rigid-wheel closed form (Wong, Theory of Ground Vehicles):
+    z0 = [3W / ((3-n)(kc + b kphi) sqrt(D))]^(2/(2n+1)), within 5 % for each wheel's load."""
+    r = agro_mj.simulate("rest", model=plant, soil="dry_sand", duration=2.0)
+    sand = get_soil("dry_sand")
+    fz = _wheels(r.table, "fz", slice(-50, None)).mean(axis=1)
+    z = _wheels(r.table, "sinkage", slice(-50, None)).mean(axis=1)
+    z0 = rigid_wheel_sinkage(sand, fz, 2 * robot.wheel_radius, robot.wheel_width)
+    assert np.all(z > 1e-3)
+    np.testing.assert_allclose(z, z0, rtol=0.05)
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_slope_hold_with_brakes(plant):
+    """Parked with brakes on a 10 deg slope on hard ground: the chassis drifts less than
+    1 cm over 10 s (after 0.5 s for the tyre deflections to build)."""
+    r = agro_mj.simulate("slope_hold", model=plant, duration=10.5, slope_deg=10.0)
+    t = r.table
+    start = t[t.t >= 0.5].iloc[0]
+    end = t.iloc[-1]
+    drift = math.dist((start.x, start.y, start.z), (end.x, end.y, end.z))
+    assert drift < 0.01
+    assert abs(end.pitch) == pytest.approx(math.radians(10.0), abs=math.radians(1.0))
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_circle_yaw_rate_gain_matches_bicycle_model(plant, robot):
+    """Linear bicycle model (Gillespie, Fundamentals of Vehicle Dynamics, Eq. 6-15):
+    r / delta = (V / L) / (1 + K V^2 / (g L)), understeer gradient
+    K = m g (lr/Cf - lf/Cr) / L ... here in SI: r/delta = V / (L + m V^2 (lr/Cf - lf/Cr) / L)
+    with axle cornering stiffnesses from the tyre at the static loads. Within 3 %
+    at low lateral acceleration (R = 10 m, 2 m/s: 0.4 m/s^2)."""
+    r = agro_mj.simulate("circle", model=plant, radius=10.0, speed=2.0, speed_start=2.0, duration=15.0)
+    t = r.table[r.table.t > 8.0]
+    gain = (t.wz / t.steer).mean()
+    tyre = MagicFormula.from_tir(robot.tyre_path)
+    loads = robot.static_wheel_loads
+    c_alpha = -np.asarray(tyre.cornering_stiffness(loads))  # N/rad per tyre, ISO-W sign removed
+    cf, cr = c_alpha[0] + c_alpha[1], c_alpha[2] + c_alpha[3]
+    v = t.vx.mean()
+    L = robot.wheelbase
+    expected = v / (L + robot.mass * v * v * (robot.lr / cf - robot.lf / cr) / L)
+    assert gain == pytest.approx(expected, rel=0.03)
+
+
+def _coast_expected(robot, table, soil_name):
+    """Rolling resistance (MF 6.1 My at each wheel's load and speed, over the loaded radius)
+    + compaction resistance (Bekker, at the measured sinkage) + aero drag (Eq. 33) + the
+    wheel bearings' viscous drag (MJCF hinge damping), divided by the translational mass
+    plus the wheels' rotational inertia over R^2."""
+    tyre = MagicFormula.from_tir(robot.tyre_path)
+    soil = get_soil(soil_name)
+    fz = _wheels(table, "fz")
+    vx = table.vx.to_numpy()
+    my = tyre.steady_state(fz, np.zeros_like(fz), np.zeros_like(fz), vx=np.broadcast_to(vx, fz.shape)).my
+    from agro_mj.tyre import params as TP
+
+    radius = robot.wheel_radius - fz / tyre.packed[TP.I_VERTICAL_STIFFNESS]  # loaded radius
+    rolling = (np.abs(my) / radius).sum(axis=0)
+    if soil.rigid:
+        compaction = 0.0
+    else:
+        z = _wheels(table, "sinkage")
+        k = soil.kc / robot.wheel_width + soil.kphi
+        compaction = (robot.wheel_width * k * z ** (soil.n + 1) / (soil.n + 1)).sum(axis=0)
+    a = robot.aero
+    drag = 0.5 * a.air_density * a.frontal_area * a.cd * vx**2
+    omega = _wheels(table, "omega")
+    bearings = (robot.wheel_spin_damping[:, None] * np.abs(omega) / radius).sum(axis=0)
+    m_eq = robot.mass + (robot.wheel_spin_inertia / radius.mean(axis=1) ** 2).sum()
+    return (rolling + compaction + drag + bearings) / m_eq
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+@pytest.mark.parametrize("soil", ["hard", "sandy_loam"])
+def test_coast_down_deceleration(plant, robot, soil):
+    """Coast-down on flat ground: the measured deceleration is within 5 % of
+    (rolling resistance + compaction resistance + drag) / equivalent mass."""
+    r = agro_mj.simulate("coast_down", model=plant, soil=soil, speed=3.0, duration=3.0)
+    t = r.table[(r.table.t > 0.3) & (r.table.vx > 0.8)]  # rolling (it stops on soft soil)
+    assert len(t) > 50
+    measured = -np.polyfit(t.t, t.vx, 1)[0]
+    expected = _coast_expected(robot, t, soil).mean()
+    assert measured == pytest.approx(expected, rel=0.05)
+
+
+@pytest.mark.parametrize("plant", PLANTS)
+def test_no_energy_gain_without_drive_or_resistances(plant):
+    """Conservation: with the motors idle and rolling, compaction and aero resistances off
+    the robot's mechanical energy (kinetic + gravitational + springs) never grows over 10 s
+    (the tyres only dissipate)."""
+    from agro_mj.simulation import make_plant
+    from agro_mj.drive import MODE_COAST
+    from terrain.presets import load_terrain
+    from terrain.soilmap import SoilMap
+
+    v = vehicle.load("hunter_se_paper")
+    p = make_plant(plant, v, load_terrain("flat"), SoilMap.uniform(get_soil("hard")), 1e-3, resistances=False)
+    p.reset(speed=2.0)
+    e0 = p.energy()
+    energies = [e0]
+    for _ in range(100):
+        p.advance(100, 0.05, np.zeros(4), MODE_COAST)
+        energies.append(p.energy())
+    energies = np.array(energies)
+    assert energies.max() <= e0 * (1 + 1e-4)
+    assert energies[-1] < e0
+
+
+def _rigid_tyre(robot):
+    from agro_mj.tyre import params as TP
+
+    packed = MagicFormula.from_tir(robot.tyre_path).packed.copy()
+    for name in ("I_VERTICAL_STIFFNESS", "I_QFZ1", "I_DRV_QFZ1"):
+        if hasattr(TP, name):
+            packed[getattr(TP, name)] *= 1e4  # a rigid wheel: the tyre does not deflect
+    return packed
+
+
+def _arc_factor(n):
+    """int_0^1 (1 - t^2)^n dt = sqrt(pi) Gamma(n+1) / (2 Gamma(n+3/2)): the leading-arc
+    integral of Bekker's pressure under a rigid wheel at small sinkage (parabolic rim)."""
+    return math.sqrt(math.pi) * math.gamma(n + 1) / (2 * math.gamma(n + 1.5))
+
+
+@pytest.mark.parametrize("name", ["dry_sand", "sandy_loam", "clayey_soil", "heavy_clay", "snow"])
+def test_static_sinkage_kernel_matches_closed_form_every_soil(robot, name):
+    """Rigid wheel at light load (z/D ~ 1 %) on every preset: the contact's force balance gives
+    the small-sinkage closed form z0 = [W / (b k sqrt(D) I(n))]^(2/(2n+1)), k = kc/b + kphi,
+    I(n) the leading-arc integral, within 3 %; and the compaction resistance
+    Rc = b k z^(n+1)/(n+1) (Bekker) at that sinkage within 3 %.
+
+    Bekker's printed closed form (DESIGN.md) replaces I(n) by (3-n)/3, exact only for n = 0
+    and 1: for these presets its sinkage differs from the exact arc integral by the factor
+    [((3-n)/3) / I(n)]^(2/(2n+1)) (checked here too), e.g. +6 % for clayey soil (n = 0.5);
+    docs/terrain.md and the contact docstring say so."""
+    r0, b = robot.wheel_radius, robot.wheel_width
+    soil = get_soil(name)
+    n, k, d = soil.n, soil.kc / b + soil.kphi, 2 * r0
+    z_target = 0.01 * d
+    load = b * k * math.sqrt(d) * z_target ** (n + 0.5) * _arc_factor(n)
+    z, rho = K.static_sinkage(_rigid_tyre(robot), soil.packed, load, r0, b)
+    assert rho < 0.05 * z
+    assert z == pytest.approx(z_target, rel=0.03)
+    rc = K.compaction_resistance(soil.packed, z, b, 0.0, 0.0)
+    assert rc == pytest.approx(b * k * z_target ** (n + 1) / (n + 1), rel=0.03)
+    bekker = float(rigid_wheel_sinkage(soil, load, d, b))
+    ratio = (((3 - n) / 3) / _arc_factor(n)) ** (2 / (2 * n + 1))
+    assert z / bekker == pytest.approx(ratio, rel=0.03)
+
+
+def test_dry_sand_sinkage_kernel_matches_bekker_closed_form(robot):
+    """Bekker's printed closed form (DESIGN.md), where its (3-n)/3 factor is close to the arc
+    integral (dry sand, n = 1.1): rigid wheel at light load within 3 %."""
+    r0, b = robot.wheel_radius, robot.wheel_width
+    sand = get_soil("dry_sand")
+    for load in (20.0, 60.0):
+        z, _ = K.static_sinkage(_rigid_tyre(robot), sand.packed, load, r0, b)
+        assert z == pytest.approx(float(rigid_wheel_sinkage(sand, load, 2 * r0, b)), rel=0.03)
+
+
+def test_hard_ground_has_no_sinkage(robot):
+    """On `hard` the soil does not yield: sinkage below 1 mm (zero) and the wheel load is the tyre's."""
+    tyre = MagicFormula.from_tir(robot.tyre_path)
+    z, rho = K.static_sinkage(tyre.packed, get_soil("hard").packed, 250.0, robot.wheel_radius, robot.wheel_width)
+    assert z < 1e-3
+    assert float(tyre.vertical_force(rho)) == pytest.approx(250.0, rel=1e-6)
+
+
+def test_sinkage_rises_with_load_and_falls_with_stiffer_soil(robot):
+    """Bekker's law is monotonic: more load sinks deeper; a stiffer soil sinks less."""
+    tyre = MagicFormula.from_tir(robot.tyre_path)
+    r0, b = robot.wheel_radius, robot.wheel_width
+    sand = get_soil("dry_sand")
+    zs = [K.static_sinkage(tyre.packed, sand.packed, w, r0, b)[0] for w in (100.0, 200.0, 400.0)]
+    assert zs[0] < zs[1] < zs[2]
+    stiffer = sand.packed.copy()
+    from terrain.soil import S_KPHI
+
+    stiffer[S_KPHI] *= 3
+    assert K.static_sinkage(tyre.packed, stiffer, 200.0, r0, b)[0] < zs[1]
+
+
+def test_sand_traction_below_hard_ground(robot):
+    """Loose sand cannot give asphalt traction: at 20 % slip the drive force on dry sand is
+    below the tyre's on hard ground (Mohr-Coulomb shear strength bound)."""
+    tyre = MagicFormula.from_tir(robot.tyre_path)
+    r0, b = robot.wheel_radius, robot.wheel_width
+
+    def drive_force(soil_name):
+        soil = get_soil(soil_name).packed
+        z, rho = K.static_sinkage(tyre.packed, soil, 250.0, r0, b)
+        state = np.zeros(K.N_STATE)
+        diag = np.zeros(K.N_DIAG)
+        f, m = np.zeros(3), np.zeros(3)
+        centre = np.array([0.0, 0.0, r0 - z - rho])
+        vx = 1.0
+        for _ in range(3000):  # let the relaxation states settle
+            K.wheel_contact(tyre.packed, soil, centre, np.array([0.0, 1.0, 0.0]), np.array([vx, 0.0, 0.0]),
+                            1.2 * vx / r0, 0.0, np.array([0.0, 0.0, 1.0]), r0, b, 0.0, 0.0, 0.0, 1e-3, state, f, m, diag)
+        return diag[K.D_FX], diag[K.D_FZ]
+
+    fx_sand, fz_sand = drive_force("dry_sand")
+    fx_hard, fz_hard = drive_force("hard")
+    assert fx_sand / fz_sand < fx_hard / fz_hard
+    assert fx_sand > 0

@@ -1,0 +1,96 @@
+"""``agro-mj play`` and ``agro-mj terrain show``: options refused before any simulation,
+and a short playback end to end."""
+
+import mediapy
+import pytest
+from click.testing import CliRunner
+
+import agro_mj
+import viz.video  # noqa: F401  (points mediapy at the bundled ffmpeg)
+from agro_mj.cli import main
+from rerun.chunk import RrdReader
+from viz.playback import PlaybackOptionError, parse_size, play
+
+from test_render import scene_model, synthetic_result
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("simulate must not be called")
+
+    monkeypatch.setattr(agro_mj, "simulate", refuse)
+
+
+@pytest.mark.parametrize("args, bad", [
+    (["--camera", "drone"], "drone"),
+    (["--size", "640by480"], "640by480"),
+    (["--size", "0x480"], "0x480"),
+    (["--size", "641x480"], "641x480"),
+    (["--set", "nokey"], "nokey"),
+    (["--set", "not_a_parameter=1"], "not_a_parameter"),
+    (["--soil", "quicksand"], "quicksand"),
+    (["--terrain", "moon"], "moon"),
+    (["--vehicle", "tractor"], "tractor"),
+])
+def test_bad_options_are_refused_before_simulating(no_simulation, tmp_path, args, bad):
+    res = CliRunner().invoke(main, ["play", "dlc", "--out", str(tmp_path), *args])
+    assert res.exit_code == 2, res.output
+    assert bad in res.output
+
+
+def test_unknown_scenario_is_refused(no_simulation, tmp_path):
+    res = CliRunner().invoke(main, ["play", "moonwalk", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "moonwalk" in res.output
+
+
+@pytest.mark.parametrize("option", ["--out", "--video", "--rrd"])
+def test_unwritable_outputs_are_refused(no_simulation, tmp_path, option):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    target = {"--out": blocker / "sub", "--video": blocker / "v.mp4", "--rrd": blocker / "r.rrd"}[option]
+    args = ["play", "dlc", "--out", str(tmp_path / "ok"), option, str(target)]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 2, res.output
+    assert str(target) in res.output or "a_file" in res.output
+
+
+def test_wrong_suffix_is_refused(no_simulation, tmp_path):
+    res = CliRunner().invoke(main, ["play", "dlc", "--video", str(tmp_path / "clip.avi")])
+    assert res.exit_code == 2 and "clip.avi" in res.output
+
+
+def test_parse_size():
+    assert parse_size("320x240") == (320, 240)
+    with pytest.raises(PlaybackOptionError):
+        parse_size("x240")
+
+
+def test_play_both_plants_writes_video_recording_and_figure(monkeypatch, tmp_path):
+    m = scene_model()
+    runs = {"multibody": synthetic_result(m), "analytic": synthetic_result(m, plant="analytic", phase=0.3)}
+    monkeypatch.setattr(agro_mj, "simulate", lambda scenario, model, **kw: runs[model])
+    pb = play("dlc", model="both", size=(160, 120), fps=10, out=tmp_path, camera="side", markers=True)
+    assert set(pb.paths) >= {"video", "rrd", "figure"}
+    assert all(p.is_file() for p in pb.paths.values())
+    assert mediapy.read_video(pb.paths["video"]).shape == (6, 120, 160, 3) == (pb.frames, 120, 160, 3)
+    names = set(RrdReader(pb.paths["rrd"]).store().schema().entity_paths())
+    assert {"/signals/yaw_rate/multibody", "/signals/yaw_rate/analytic", "/video"} <= names
+    assert set(pb.timings) == {"simulate", "render", "encode", "record", "plots", "total"}
+
+
+def test_play_cli_end_to_end(tmp_path):
+    res = CliRunner().invoke(main, ["play", "dlc", "--model", "multibody", "--duration", "0.5", "--size", "160x120",
+                                    "--fps", "10", "--out", str(tmp_path)])
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "dlc.mp4").is_file() and (tmp_path / "dlc.rrd").is_file()
+    assert f"rerun {tmp_path / 'dlc.rrd'}" in res.output
+
+
+def test_terrain_show_writes_a_png(tmp_path):
+    png = tmp_path / "bumps.png"
+    res = CliRunner().invoke(main, ["terrain", "show", "bumps", "--png", str(png)])
+    assert res.exit_code == 0, res.output
+    assert png.is_file() and png.stat().st_size > 10_000
+    res = CliRunner().invoke(main, ["terrain", "show", "moon", "--png", str(png)])
+    assert res.exit_code == 2 and "moon" in res.output

@@ -1,0 +1,272 @@
+"""Play a scenario back: simulate it (one or both plants), render the video, write the rerun
+recording and the comparison figure/table. `play` is the Python side of ``agro-mj play``.
+
+`prepare` checks every option (camera, size, fps, output paths, vehicle, scenario parameters,
+terrain, soil) and raises `PlaybackOptionError` before anything is simulated.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import re
+import tempfile
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from agro_mj import constants as C
+from agro_mj.result import Result
+
+MODELS = ("multibody", "analytic", "both")
+MAX_SIZE = 4096
+TERRAIN_NODES = 40_000
+"""Default node budget of the height field drawn in the video (`viz.render.coarsen_heightfield`)."""
+TERRAIN_MARGIN = 15.0
+"""The drawn height field is cropped to the trajectories' bounding box plus this margin [m]."""
+
+
+class PlaybackOptionError(ValueError):
+    """An option `play` refuses; ``param`` names it (``camera``, ``size``, ``video`` ...)."""
+
+    def __init__(self, param: str, message: str):
+        super().__init__(message)
+        self.param = param
+
+
+@dataclass
+class Plan:
+    """Checked options of one playback (see `prepare`)."""
+
+    scenario: str
+    plants: tuple[str, ...]
+    vehicle: object  # agro_mj.vehicle.Vehicle
+    terrain: object  # terrain.presets.Terrain
+    soil: str | None
+    speed: float | None
+    duration: float | None
+    params: dict
+    camera: str
+    size: tuple[int, int]
+    fps: float
+    video: Path
+    rrd: Path
+    figure: Path
+    table: Path
+    started: float = field(default_factory=time.perf_counter)  # perf_counter at `prepare` [s]
+
+
+@dataclass
+class Playback:
+    """What `play` wrote: ``paths`` (``video``, ``rrd``, and with two plants ``figure`` and,
+    when ``agro_mj.compare`` exists, ``table``), ``timings`` [s] (``simulate``, ``render``,
+    ``encode``, ``record``, ``plots``, ``total``), the frame count and notes for the user."""
+
+    results: list[Result]
+    paths: dict[str, Path]
+    timings: dict[str, float]
+    frames: int
+    notes: list[str] = field(default_factory=list)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"640x480"`` -> (640, 480); both positive, even (H.264) and at most `MAX_SIZE` px."""
+    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", str(text))
+    if not m:
+        raise PlaybackOptionError("size", f"size {text!r} is not WIDTHxHEIGHT (e.g. 640x480)")
+    w, h = int(m.group(1)), int(m.group(2))
+    if not (0 < w <= MAX_SIZE and 0 < h <= MAX_SIZE):
+        raise PlaybackOptionError("size", f"size {text!r}: width and height must be 1..{MAX_SIZE} px")
+    if w % 2 or h % 2:
+        raise PlaybackOptionError("size", f"size {text!r}: width and height must be even for H.264")
+    return w, h
+
+
+def check_writable(path: Path, param: str, suffix: str | None = None) -> Path:
+    """Refuse ``path`` unless its folder exists or can be made and a file can be written there."""
+    path = Path(path)
+    if suffix is not None and path.suffix.lower() != suffix:
+        raise PlaybackOptionError(param, f"{param} path {str(path)!r} must end in {suffix}")
+    if path.is_dir():
+        raise PlaybackOptionError(param, f"{param} path {str(path)!r} is a directory")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".agro_mj_write_test"):
+            pass
+        if path.exists() and not os.access(path, os.W_OK):
+            raise PermissionError(f"{path} is read-only")
+    except OSError as exc:
+        raise PlaybackOptionError(param, f"{param} path {str(path)!r} is not writable ({exc})") from exc
+    return path
+
+
+def prepare(scenario: str, *, model: str = "both", video=None, rrd=None, camera: str = "chase",
+            size: str | tuple[int, int] = (640, 480), fps: float = 30.0, out: str | Path = ".",
+            vehicle: str = C.DEFAULT_VEHICLE, terrain: str | None = None, soil: str | None = None,
+            speed: float | None = None, duration: float | None = None, params: dict | None = None) -> Plan:
+    """Check every option of `play`; raise `PlaybackOptionError` naming the first bad one.
+    ``video``/``rrd`` default to ``<out>/<scenario>.mp4`` / ``.rrd``."""
+    started = time.perf_counter()
+    from agro_mj import scenarios
+    from agro_mj.simulation import resolve_terrain
+    from agro_mj.vehicle import VehicleError, load
+    from terrain.soil import get_soil
+
+    if camera not in C.CAMERAS:
+        raise PlaybackOptionError("camera", f"unknown camera {camera!r}; cameras: {', '.join(C.CAMERAS)}")
+    w, h = parse_size(size) if isinstance(size, str) else parse_size(f"{size[0]}x{size[1]}")
+    if not (isinstance(fps, (int, float)) and np.isfinite(fps) and 0 < fps <= 240):
+        raise PlaybackOptionError("fps", f"fps {fps!r} must be a number in (0, 240]")
+    if model not in MODELS:
+        raise PlaybackOptionError("model", f"unknown model {model!r}; models: {', '.join(MODELS)}")
+    out = Path(out)
+    video = check_writable(Path(video) if video else out / f"{scenario}.mp4", "video", ".mp4")
+    rrd = check_writable(Path(rrd) if rrd else out / f"{scenario}.rrd", "rrd", ".rrd")
+    figure = check_writable(out / f"{scenario}_compare.png", "out")
+    try:
+        v = load(vehicle)
+    except VehicleError as exc:
+        raise PlaybackOptionError("vehicle", str(exc)) from exc
+    params = dict(params or {})
+    try:
+        setup = scenarios.build(scenario, v, {"speed": speed, "duration": duration, **params})
+    except scenarios.UnknownScenarioError as exc:
+        raise PlaybackOptionError("scenario", str(exc)) from exc
+    except scenarios.ScenarioParameterError as exc:
+        raise PlaybackOptionError("set", str(exc)) from exc
+    if soil is not None:
+        try:
+            get_soil(soil)
+        except KeyError as exc:
+            raise PlaybackOptionError("soil", str(exc)) from exc
+    try:
+        ground = resolve_terrain(setup, terrain, soil)[0]
+    except (KeyError, ValueError, OSError) as exc:
+        raise PlaybackOptionError("terrain", str(exc)) from exc
+    plants = ("multibody", "analytic") if model == "both" else (model,)
+    return Plan(scenario, plants, v, ground, soil, speed, duration, params, camera, (w, h), float(fps),
+                video, rrd, figure, out / f"{scenario}_compare.csv", started)
+
+
+def _simulate(plan: Plan, plant: str, notes: list[str]) -> Result:
+    import agro_mj
+
+    try:
+        return agro_mj.simulate(plan.scenario, model=plant, vehicle=plan.vehicle, terrain=plan.terrain, soil=plan.soil,
+                            speed=plan.speed, duration=plan.duration, **plan.params)
+    except agro_mj.SimulationError as exc:  # keep the rows up to the fault: they are worth seeing
+        notes.append(f"{plant} run stopped early: {exc}")
+        return exc.result
+
+
+def render_model(plan: Plan, results: list[Result], terrain_nodes: int = TERRAIN_NODES):
+    """The MjModel the video is drawn on: the vehicle's scene with the run's terrain, its height
+    field cropped around the trajectories and coarsened to ``terrain_nodes`` nodes."""
+    from agro_mj.multibody import build_model
+
+    from viz.render import coarsen_heightfield
+
+    ground = plan.terrain
+    xy = np.concatenate([r.table[["x", "y"]].to_numpy() for r in results])
+    lo, hi = xy.min(axis=0) - TERRAIN_MARGIN, xy.max(axis=0) + TERRAIN_MARGIN
+    hf = coarsen_heightfield(ground.heightfield, terrain_nodes, (lo[0], hi[0], lo[1], hi[1]))
+    return build_model(plan.vehicle, replace(ground, heightfield=hf))
+
+
+def _cone_bases(plan: Plan, result: Result) -> np.ndarray | None:
+    """Course cones (n, 3) [m] on the terrain surface, from ``Result.meta["course"]``."""
+    cones = (result.meta.get("course") or {}).get("cones")
+    if cones is None or not len(cones):
+        return None
+    xy = np.asarray(cones, dtype=np.float64)[:, :2]
+    return np.column_stack([xy, plan.terrain.heightfield.height(xy[:, 0], xy[:, 1])])
+
+
+def _comparison_table(a: Result, b: Result, path: Path, notes: list[str]) -> Path | None:
+    try:
+        compare = importlib.import_module("agro_mj.compare")
+    except ModuleNotFoundError:
+        notes.append("comparison table skipped: agro_mj.compare is not available in this version")
+        return None
+    table = compare.compare(a, b)
+    table.to_csv(path, index=False, float_format="%.6g")
+    return path
+
+
+def play(scenario: str, *, model: str = "both", video=None, rrd=None, camera: str = "chase",
+         size: str | tuple[int, int] = (640, 480), fps: float = 30.0, out: str | Path = ".",
+         vehicle: str = C.DEFAULT_VEHICLE, terrain: str | None = None, soil: str | None = None,
+         speed: float | None = None, duration: float | None = None, params: dict | None = None,
+         markers: bool = False, shadows: bool | None = None, terrain_nodes: int = TERRAIN_NODES,
+         progress: bool = False) -> Playback:
+    """Simulate ``scenario`` with ``model`` (``multibody``, ``analytic`` or ``both``), render the
+    first plant's run from ``camera`` at ``size`` (px) and ``fps`` to an MP4, write the rerun
+    recording of all runs and, with both plants, the comparison figure (and table).
+    ``params`` are scenario parameters (``--set``). Raises `PlaybackOptionError` before
+    simulating when an option is bad; see `execute` for the rest."""
+    plan = prepare(scenario, model=model, video=video, rrd=rrd, camera=camera, size=size, fps=fps, out=out,
+                   vehicle=vehicle, terrain=terrain, soil=soil, speed=speed, duration=duration, params=params)
+    return execute(plan, markers=markers, shadows=shadows, terrain_nodes=terrain_nodes, progress=progress)
+
+
+def execute(plan: Plan, *, markers: bool = False, shadows: bool | None = None, terrain_nodes: int = TERRAIN_NODES,
+            progress: bool = False) -> Playback:
+    """Run a prepared playback. ``markers`` draws contact points and force arrows; ``shadows``
+    None means on over flat ground and off over a height field (a CPU renderer pays twice per
+    terrain node with them); ``progress`` shows a tqdm bar over the frames."""
+    from viz.plots import comparison_figure
+    from viz.record import record
+    from viz.render import FrameRenderer, frame_times, result_frames
+    from viz.video import write_mp4
+
+    notes: list[str] = []
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    results = [_simulate(plan, plant, notes) for plant in plan.plants]
+    timings["simulate"] = time.perf_counter() - t0
+
+    mj_model = render_model(plan, results, terrain_nodes)
+    flat = mj_model.nhfield == 0
+    lead = results[0]
+    render_s = 0.0
+    t0 = time.perf_counter()
+    cones = _cone_bases(plan, lead)
+    with FrameRenderer(mj_model, *plan.size, camera=plan.camera, shadows=flat if shadows is None else shadows,
+                       cones=cones) as fr:
+        frames = result_frames(fr, lead, plan.fps, markers=markers)
+        bar = tqdm(total=len(frame_times(lead.t, plan.fps)), unit="frame", disable=not progress, leave=False,
+                   desc=f"render {plan.camera} {plan.size[0]}x{plan.size[1]}")
+
+        def timed():
+            nonlocal render_s
+            while True:
+                t = time.perf_counter()
+                frame = next(frames, None)
+                render_s += time.perf_counter() - t
+                if frame is None:
+                    return
+                bar.update(1)
+                yield frame
+
+        count = write_mp4(timed(), plan.video, plan.fps)
+        bar.close()
+    timings["render"] = render_s
+    timings["encode"] = time.perf_counter() - t0 - render_s
+
+    t0 = time.perf_counter()
+    record(results, plan.rrd, model=mj_model, video_path=plan.video, terrain=None if flat else plan.terrain)
+    timings["record"] = time.perf_counter() - t0
+
+    paths = {"video": plan.video, "rrd": plan.rrd}
+    t0 = time.perf_counter()
+    if len(results) == 2:
+        paths["figure"] = comparison_figure(results[0], results[1], plan.figure)
+        table = _comparison_table(results[0], results[1], plan.table, notes)
+        if table is not None:
+            paths["table"] = table
+    timings["plots"] = time.perf_counter() - t0
+    timings["total"] = time.perf_counter() - plan.started
+    return Playback(results, paths, timings, count, notes)
