@@ -118,6 +118,7 @@ ST_CODE, ST_STEP, ST_WHEEL, ST_BOGGED = 0, 1, 2, 3
 # work array layout (per plant, per-wheel rows)
 W_CENTRE, W_VEL, W_AXIS_B, W_AXIS_W, W_FB, W_TB = 0, 3, 6, 9, 12, 15
 N_WORK = 18
+N_SCR = 32  # scratch floats a kernel needs
 
 
 # --------------------------------------------------------------------------- small linear algebra
@@ -214,7 +215,7 @@ def _qdot(q, w, out):
 
 
 @njit(cache=True)
-def rotation_step(q, w, torque, I, Iinv, dt, R):
+def rotation_step(q, w, torque, I, Iinv, dt, R, scr):
     """Advance a rigid body's attitude q (w x y z, body -> world) and body rate w by dt under
     the body-frame torque ``torque`` [N m] (about its CoM), in place.
 
@@ -222,19 +223,18 @@ def rotation_step(q, w, torque, I, Iinv, dt, R):
     angular momentum L = R I w takes the impulse of the torque (kick), then the body rotates
     freely for dt with L fixed (drift: dq/dt = 1/2 q (x) I^-1 R(q)^T L by classical RK4, then
     normalised) and w = I^-1 R^T L. Torque-free, L is conserved to round-off whatever dt;
-    the attitude error of the drift is O(dt^4). ``R`` is a 9-array of scratch.
+    the attitude error of the drift is O(dt^4). ``R`` (9) and ``scr`` (>= 26) are scratch.
     """
     quat_to_mat(q, R)
     h0, h1, h2 = _mat3_vec(I, 0, w[0], w[1], w[2])
-    t0, t1, t2 = torque[0], torque[1], torque[2]
-    L = np.empty(3)
-    L[0], L[1], L[2] = _mat3_vec(R, 0, h0 + dt * t0, h1 + dt * t1, h2 + dt * t2)
-    k1 = np.empty(4)
-    k2 = np.empty(4)
-    k3 = np.empty(4)
-    k4 = np.empty(4)
-    qt = np.empty(4)
-    om = np.empty(3)
+    L = scr[0:3]
+    k1 = scr[3:7]
+    k2 = scr[7:11]
+    k3 = scr[11:15]
+    k4 = scr[15:19]
+    qt = scr[19:23]
+    om = scr[23:26]
+    L[0], L[1], L[2] = _mat3_vec(R, 0, h0 + dt * torque[0], h1 + dt * torque[1], h2 + dt * torque[2])
     _omega_of(q, L, Iinv, R, om)
     _qdot(q, om, k1)
     for i in range(4):
@@ -263,9 +263,10 @@ def rotation_step(q, w, torque, I, Iinv, dt, R):
 def free_body_steps(q, w, I, Iinv, n, dt):
     """n torque-free `rotation_step`s (the test of the body kernel alone)."""
     R = np.empty(9)
+    scr = np.empty(N_SCR)
     zero = np.zeros(3)
     for _ in range(n):
-        rotation_step(q, w, zero, I, Iinv, dt, R)
+        rotation_step(q, w, zero, I, Iinv, dt, R, scr)
 
 
 # --------------------------------------------------------------------------- wheel geometry
@@ -319,18 +320,18 @@ def wheel_kinematics(AP, X, R, dfl, dfr, ddfl, ddfr, work, spin):
 
 @njit(cache=True)
 def contacts(AP, X, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid,
-             P, r0, b, opt, dt, cstate, diag, soil_buf, status, imprint, scratch_damping):
+             P, r0, b, opt, dt, cstate, diag, soil_buf, status, imprint, scratch_damping, scr):
     """Every wheel's tyre-soil wrench by `agro_mj.contact.wheel_contact` (the one contact path),
     with the same terrain queries as the multibody plant; writes the body-frame force and the
     torque about the wheel centre into ``work``. Returns -1, or the index of a wheel whose
     wrench is not finite. ``imprint``: write ruts (once per committed step). With
     ``scratch_damping`` False the tyre's penetration-rate damping is off (ODE right-hand sides)."""
-    centre = np.empty(3)
-    axis = np.empty(3)
-    vel = np.empty(3)
-    normal = np.empty(3)
-    force = np.empty(3)
-    torque = np.empty(3)
+    centre = scr[0:3]
+    axis = scr[3:6]
+    vel = scr[6:9]
+    normal = scr[9:12]
+    force = scr[12:15]
+    torque = scr[15:18]
     for k in range(4):
         for i in range(3):
             centre[i] = work[k, W_CENTRE + i]
@@ -373,20 +374,21 @@ def aero_wrench(X, R, aero, wind, out):
 def _rot_z_sym(J, off, delta, out):
     """out = Rz(delta) J Rz(delta)^T for the 3x3 row-major J[off:off+9]."""
     c, s = math.cos(delta), math.sin(delta)
-    # T = Rz J
-    T = np.empty(9)
-    for j in range(3):
-        T[j] = c * J[off + j] - s * J[off + 3 + j]
-        T[3 + j] = s * J[off + j] + c * J[off + 3 + j]
-        T[6 + j] = J[off + 6 + j]
-    for i in range(3):
-        out[3 * i] = T[3 * i] * c - T[3 * i + 1] * s
-        out[3 * i + 1] = T[3 * i] * s + T[3 * i + 1] * c
-        out[3 * i + 2] = T[3 * i + 2]
+    # T = Rz J, then T Rz^T
+    t00 = c * J[off] - s * J[off + 3]
+    t01 = c * J[off + 1] - s * J[off + 4]
+    t02 = c * J[off + 2] - s * J[off + 5]
+    t10 = s * J[off] + c * J[off + 3]
+    t11 = s * J[off + 1] + c * J[off + 4]
+    t12 = s * J[off + 2] + c * J[off + 5]
+    t20, t21, t22 = J[off + 6], J[off + 7], J[off + 8]
+    out[0], out[1], out[2] = t00 * c - t01 * s, t00 * s + t01 * c, t02
+    out[3], out[4], out[5] = t10 * c - t11 * s, t10 * s + t11 * c, t12
+    out[6], out[7], out[8] = t20 * c - t21 * s, t20 * s + t21 * c, t22
 
 
 @njit(cache=True)
-def accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd):
+def accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd, scr):
     """Solve the equations of motion at state X for the given wheel wrenches (``work``, body
     frame), aerodynamic wrench ``aero_w`` (body, at the sprung CoM) and wheel drive+brake
     torques ``tau``: ``acc`` = [A (3), alpha (3), sddot (4)], ``omd`` = d(spin rate)/dt (4).
@@ -415,7 +417,8 @@ def accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, om
     acc[5] = aero_w[5] - (w0 * Iw1 - w1 * Iw0)
     uinertia = AP[A_F_UINERTIA] > 0.5
     gyro = AP[A_F_GYRO] > 0.5
-    Jk = np.empty(9)
+    Jk = scr[0:9]
+    Jt = scr[9:18]
     for k in range(4):
         m = AP[A_MU + k]
         s = X[X_S + k]
@@ -490,7 +493,6 @@ def accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, om
             for i in range(9):
                 Jk[i] = AP[A_JF + 9 * k + i]
             if k < 2:
-                Jt = np.empty(9)
                 _rot_z_sym(AP, A_JS + 9 * k, delta, Jt)
                 for i in range(9):
                     Jk[i] += Jt[i]
@@ -556,6 +558,7 @@ def advance_fixed(
     ``status``)."""
     R = np.empty(9)
     Rs = np.empty(9)
+    scr = np.empty(N_SCR)
     tq = np.empty(3)
     wv = np.empty(3)
     st = np.empty(2)
@@ -576,7 +579,7 @@ def advance_fixed(
         ddfl, ddfr = (X[X_DELD], X[X_DELD + 1]) if servo else (aux[AUX_DDFL], aux[AUX_DDFR])
         wheel_kinematics(AP, X, R, dfl, dfr, ddfl, ddfr, work, spin)
         bad = contacts(AP, X, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid,
-                       P, r0, b, opt, dt, cstate, diag, soil_buf, status, True, True)
+                       P, r0, b, opt, dt, cstate, diag, soil_buf, status, True, True, scr)
         if bad >= 0:
             status[ST_CODE] = BAD_WHEEL
             status[ST_STEP] = step
@@ -588,7 +591,7 @@ def advance_fixed(
         wheel_torques(cp, cs, omega_t, om, angle, int(cmd[CMD_MODE]), dt, motor, brakes)
         for k in range(4):
             tau[k] = motor[k] + brakes[k]
-        if not accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd):
+        if not accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd, scr):
             status[ST_CODE] = BAD_STATE
             status[ST_STEP] = step
             return step
@@ -621,7 +624,7 @@ def advance_fixed(
         tq[1] = j1 + w2 * i0 - w0 * i2
         tq[2] = j2 + w0 * i1 - w1 * i0
         wv[0], wv[1], wv[2] = w0, w1, w2
-        rotation_step(X[X_Q:X_Q + 4], wv, tq, AP[A_IS:A_IS + 9], AP[A_ISINV:A_ISINV + 9], dt, Rs)
+        rotation_step(X[X_Q:X_Q + 4], wv, tq, AP[A_IS:A_IS + 9], AP[A_ISINV:A_ISINV + 9], dt, Rs, scr)
         X[X_W], X[X_W + 1], X[X_W + 2] = wv[0], wv[1], wv[2]
         for i in range(6):
             aux[AUX_A + i] = acc[i]
@@ -649,6 +652,7 @@ def ode_rhs(
     states (rate = what `wheel_torques` adds per unit dt)."""
     dy = np.zeros(N_Y)
     R = np.empty(9)
+    scr = np.empty(N_SCR)
     q = np.empty(4)
     nq = math.sqrt(y[X_Q] ** 2 + y[X_Q + 1] ** 2 + y[X_Q + 2] ** 2 + y[X_Q + 3] ** 2)
     for i in range(4):
@@ -673,7 +677,7 @@ def ode_rhs(
         for i in range(cstate.shape[1]):
             cstate_s[k, i] = cstate[k, i]
     bad = contacts(AP, y, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid,
-                   P, r0, b, opt, period, cstate_s, diag_s, soil_buf, status, False, False)
+                   P, r0, b, opt, period, cstate_s, diag_s, soil_buf, status, False, False, scr)
     if bad >= 0:
         for i in range(N_Y):
             dy[i] = math.nan
@@ -688,7 +692,7 @@ def ode_rhs(
     for k in range(4):
         tau[k] = motor[k] + brakes[k]
         dy[Y_INT + k] = cs_s[CS_INT0 + k] - y[Y_INT + k]
-    if not accelerations(AP, y, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd):
+    if not accelerations(AP, y, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd, scr):
         for i in range(N_Y):
             dy[i] = math.nan
         return dy
@@ -722,11 +726,12 @@ def commit_contacts(AP, X, aux, work, spin, Mm, acc, omd, aero_w, tau,
     the final state (diagnostics, ruts), and the observed torques and accelerations there.
     Returns -1 or the index of a wheel whose wrench is not finite."""
     R = np.empty(9)
+    scr = np.empty(N_SCR)
     quat_to_mat(X[X_Q:X_Q + 4], R)
     dfl, dfr = road_wheel_angles(AP, X, cs, cp)
     wheel_kinematics(AP, X, R, dfl, dfr, ddfl, ddfr, work, spin)
     bad = contacts(AP, X, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid,
-                   P, r0, b, opt, period, cstate, diag, soil_buf, status, True, True)
+                   P, r0, b, opt, period, cstate, diag, soil_buf, status, True, True, scr)
     if bad >= 0:
         return bad
     aero_wrench(X, R, aero, wind, aero_w)
@@ -736,7 +741,7 @@ def commit_contacts(AP, X, aux, work, spin, Mm, acc, omd, aero_w, tau,
                   int(cmd[CMD_MODE]), 0.0, motor, brakes)
     for k in range(4):
         tau[k] = motor[k] + brakes[k]
-    accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd)
+    accelerations(AP, X, R, work, aero_w, tau, dfl, dfr, ddfl, ddfr, Mm, acc, omd, scr)
     for i in range(6):
         aux[AUX_A + i] = acc[i]
     aux[AUX_DFL], aux[AUX_DFR] = dfl, dfr

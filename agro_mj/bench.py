@@ -101,3 +101,47 @@ def run_benchmarks(quick: bool = False, progress: bool = True) -> dict:
         figures.update(fn(quick=quick))
     figures["machine"] = {"cpus": __import__("os").cpu_count(), "mujoco": mujoco.__version__, "numpy": np.__version__}
     return figures
+
+
+def bench_analytic(quick: bool = False) -> dict:
+    """analytic_step_us (one fixed-step physics step of the analytic plant: four wheels of
+    tyre-soil contact on hard ground, controllers, aero, equations of motion; n steps in one
+    compiled call), analytic_step_soil_us (the same on sandy loam), dlc_rtf_analytic (10 s
+    dlc at 1 kHz via ``agro_mj.simulate(model="analytic")``, everything included) and
+    dlc_rtf_analytic_rk45 / _lsoda (2 s of the dlc with solve_ivp, 100 Hz control periods)."""
+    from agro_mj.analytic import AnalyticPlant
+    from agro_mj.compare import plant_options
+    from agro_mj.drive import MODE_DRIVE, wheel_speed_targets
+    from agro_mj.simulation import simulate
+    from agro_mj.vehicle import load
+    from terrain.presets import load_terrain
+    from terrain.soil import get_soil
+    from terrain.soilmap import SoilMap
+
+    n = 2000 if quick else 20000
+    repeats = 2 if quick else 5
+    v = load(C.DEFAULT_VEHICLE)
+    out = {}
+    for key, soil in (("analytic_step_us", "hard"), ("analytic_step_soil_us", "sandy_loam")):
+        plant = AnalyticPlant(v, load_terrain("flat"), SoilMap.uniform(get_soil(soil)))
+        omega = wheel_speed_targets(v, 2.0, 0.0, plant.rolling_radius())
+
+        def full():
+            plant.reset(speed=2.0)
+            plant.advance(n, 0.0, omega, MODE_DRIVE)
+
+        full()
+        out[key] = round(_best(full, repeats) / n * 1e6, 3)
+    simulate("dlc", model="analytic", duration=0.5)
+    duration = 2.0 if quick else 10.0
+    wall = _best(lambda: simulate("dlc", model="analytic", duration=duration), 2 if quick else 5)
+    out["dlc_rtf_analytic"] = round(duration / wall, 1)
+    for integrator in ("rk45", "lsoda"):
+        d = 0.5 if quick else 2.0
+        with plant_options(analytic={"integrator": integrator}):
+            wall = _best(lambda: simulate("dlc", model="analytic", duration=d), 1)
+        out[f"dlc_rtf_analytic_{integrator}"] = round(d / wall, 2)
+    return out
+
+
+BENCHMARKS.append(bench_analytic)

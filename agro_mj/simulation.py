@@ -140,7 +140,7 @@ def simulate(
     table[["mode", "pass_index"]] = table[["mode", "pass_index"]].astype(int)
     result = Result(
         scenario=scenario, model=model, vehicle=v.name, table=table, qpos=poses[:i], events=_merge(events),
-        meta={"terrain": terrain_name, "soil": soil_map.soils[0].name if len(soil_map.soils) == 1 else "map",
+        meta={"terrain": terrain_name, "terrain_args": dict(setup.terrain_args) if terrain is None else {}, "soil": soil_map.soils[0].name if len(soil_map.soils) == 1 else "map",
               "dt": dt, "output_rate": output_rate, "params": setup.params, "course": setup.course},
         error=error,
     )

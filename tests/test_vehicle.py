@@ -129,3 +129,11 @@ def test_bad_mass_names_file_body_value(tmp_path, mass):
     _edit(folder / "hunter_se_paper.xml", '<geom class="upright" mass="0.8"/>', f'<geom class="upright" mass="{mass}"/>')
     with pytest.raises(VehicleError, match=r"hunter_se_paper.xml.*(mass|MuJoCo)"):
         vehicle.load(str(folder / "vehicle.toml"))
+
+
+def test_imu_sits_at_the_sprung_centre_of_mass(robot):
+    """The plants report the sprung body's centre-of-mass acceleration from the IMU site."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    np.testing.assert_allclose(model.site("imu").pos, robot.chassis_com, atol=1e-7)

@@ -58,9 +58,9 @@
       <geom name="part_front_assembly" class="part" size="0.06 0.20 0.04" pos="0.28 0 0.05" mass="4"/>
       <geom name="part_rear_assembly" class="part" size="0.07 0.20 0.045" pos="-0.28 0 0.05" mass="7"/>
       <geom name="part_shell" class="part" size="0.41 0.32 0.008" pos="0 0 0.167" mass="3" rgba="0.85 0.85 0.85 1"/>
-      <geom name="part_payload" class="part" size="0.08 0.08 0.05" pos="0.1 0 0.23" mass="2" rgba="0.8 0.5 0.1 1"/>
+      <geom name="part_payload" class="part" size="0.08 0.08 0.05" pos="0.1 0 0.231" mass="2" rgba="0.8 0.5 0.1 1"/>
       <geom name="chassis_collision" class="collision" size="0.41 0.32 0.0925" pos="0 0 0.0775"/>
-      <site name="imu" pos="-0.02588235 0 0.07561765" size="0.01"/>
+      <site name="imu" pos="-0.02588235 0 0.07567647" size="0.01"/>
       <camera name="chase" mode="trackcom" pos="-2.6 0 1.1" xyaxes="0 -1 0 0.4 0 1"/>
       <camera name="side" mode="trackcom" pos="0 -3.5 0.6" xyaxes="1 0 0 0 0.15 1"/>
       <camera name="top" mode="trackcom" pos="0 0 6" xyaxes="1 0 0 0 1 0"/>

@@ -60,10 +60,10 @@
       <geom name="part_front_assembly" class="part" size="0.075 0.20 0.04" pos="0.38 0 0.07" mass="7"/>
       <geom name="part_rear_assembly" class="part" size="0.075 0.20 0.04" pos="-0.40 0 0.07" mass="6"/>
       <geom name="part_shell" class="part" size="0.575 0.32 0.01" pos="0 0 0.24" mass="12" rgba="0.85 0.85 0.85 1"/>
-      <geom name="part_payload" class="part" size="0.10 0.10 0.15" pos="0.20 0 0.40" mass="15" rgba="0.8 0.5 0.1 1"/>
+      <geom name="part_payload" class="part" size="0.10 0.10 0.15" pos="0.20 0 0.401" mass="15" rgba="0.8 0.5 0.1 1"/>
       <geom name="chassis_collision" class="collision" size="0.55 0.30 0.12" pos="0 0 0.09"/>
-      <site name="imu" pos="0.04219512 0 0.14621951" size="0.01"/>
-      <camera name="chase" mode="trackcom" pos="-3.2 0 1.4" xyaxes="0 -1 0 0.4 0 1"/>
+      <site name="imu" pos="0.04219512 0 0.14640244" size="0.01"/>
+      <camera name="chase" mode="trackcom" pos="-2.4 0 1.0" xyaxes="0 -1 0 0.4 0 1"/>
       <camera name="side" mode="trackcom" pos="0 -3.5 0.6" xyaxes="1 0 0 0 0.15 1"/>
       <camera name="top" mode="trackcom" pos="0 0 6" xyaxes="1 0 0 0 1 0"/>
       <camera name="wheel_fl" mode="track" pos="0.9 0.9 0.1" xyaxes="-0.7071 0.7071 0 0 0 1"/>

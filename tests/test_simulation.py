@@ -1,0 +1,175 @@
+"""The run API and CLI of the multibody plant: pinned columns, faults, events, bad input (issue 4)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import agro_mj
+from agro_mj import contact as K
+from agro_mj.cli import main
+from agro_mj.driver import Command
+from agro_mj.result import COLUMNS
+from agro_mj.scenarios import SCENARIOS, ScenarioParameterError, UnknownScenarioError
+from terrain.presets import UnknownTerrainError
+from terrain.soil import Soil, UnknownSoilError
+
+
+def test_result_has_the_pinned_columns_in_order():
+    r = agro_mj.simulate("dlc", duration=0.2)
+    assert tuple(r.table.columns[: len(COLUMNS)]) == COLUMNS
+    assert len(r.table) == 21  # 100 Hz rows, both ends
+    assert r.qpos.shape == (21, 17)
+    assert np.isfinite(r.table[list(COLUMNS)].to_numpy()).all()
+
+
+def test_every_scenario_runs_briefly():
+    for name in SCENARIOS:
+        r = agro_mj.simulate(name, duration=0.1)
+        assert r.ok and len(r.table) == 11, name
+
+
+def test_dlc_default_speed_gives_about_3_m_s2():
+    """Issue 4: the default dlc's peak lateral acceleration is about 3 m/s^2 on hard ground."""
+    r = agro_mj.simulate("dlc")
+    assert 2.4 < np.abs(r["ay"]).max() < 3.6
+    assert r.table.vx.iloc[-1] == pytest.approx(3.0, abs=0.1)
+
+
+class _NanAfter:
+    def __init__(self, t):
+        self.t = t
+
+    def __call__(self, obs):
+        return Command(speed=math.nan if obs.t >= self.t else 1.0, steer=0.0)
+
+
+def test_nan_command_stops_with_time_and_step_and_keeps_rows():
+    with pytest.raises(agro_mj.SimulationError, match=r"non-finite command .* t=0\.3000 s, step 300") as info:
+        agro_mj.simulate("straight", duration=1.0, driver=_NanAfter(0.3))
+    partial = info.value.result
+    assert partial.error is not None
+    assert partial.table.t.iloc[-1] == pytest.approx(0.3)
+    assert len(partial.table) == 31
+
+
+def test_nan_state_names_time_step_and_wheel():
+    from agro_mj.drive import MODE_DRIVE
+    from agro_mj.multibody import MultibodyPlant
+    from agro_mj.vehicle import load
+    from terrain.presets import load_terrain
+    from terrain.soil import get_soil
+    from terrain.soilmap import SoilMap
+
+    plant = MultibodyPlant(load(), load_terrain("flat"), SoilMap.uniform(get_soil("hard")))
+    plant.reset(speed=1.0)
+    plant.cstate[2, K.ST_U] = math.nan
+    done = plant.advance(10, 0.0, np.full(4, 7.0), MODE_DRIVE)
+    assert done == 0
+    assert "wheel rl" in plant.fault and "t=" in plant.fault
+
+
+def test_wheel_in_the_air_is_normal():
+    """A wheel off the ground carries no force and raises no fault (Fz = 0 is normal)."""
+    from agro_mj.drive import MODE_COAST
+    from agro_mj.multibody import MultibodyPlant
+    from agro_mj.vehicle import load
+    from terrain.presets import load_terrain
+    from terrain.soil import get_soil
+    from terrain.soilmap import SoilMap
+
+    plant = MultibodyPlant(load(), load_terrain("flat"), SoilMap.uniform(get_soil("hard")))
+    plant.reset()
+    plant.data.qpos[2] += 0.2  # lift the robot: all wheels in the air
+    assert plant.advance(50, 0.0, np.zeros(4), MODE_COAST) == 50
+    assert plant.fault is None
+
+
+def test_bogged_down_is_an_event_not_a_crash():
+    """A wheel sunk deeper than its radius (very soft mud) is reported as an event."""
+    mud = Soil("mud", n=1.0, kc=1.0, kphi=2.0e4, c=100.0, phi=math.radians(5), K=0.03, k_unload=1e6)
+    r = agro_mj.simulate("rest", soil=mud, duration=1.5)
+    assert r.ok
+    assert any(e.kind == "bogged_down" for e in r.events)
+    assert r.table.sinkage_fl.max() > 0.135
+
+
+def test_unknown_names_list_the_known_ones():
+    with pytest.raises(UnknownScenarioError, match="dlc"):
+        agro_mj.simulate("moon_landing")
+    with pytest.raises(UnknownTerrainError, match="flat"):
+        agro_mj.simulate("dlc", terrain="lunar_regolith")
+    with pytest.raises(UnknownSoilError, match="sandy_loam"):
+        agro_mj.simulate("dlc", soil="quicksand")
+    with pytest.raises(ScenarioParameterError, match="slope_deg"):
+        agro_mj.simulate("slope_hold", slope_degrees=3)
+    with pytest.raises(ScenarioParameterError, match="not a number"):
+        agro_mj.simulate("slope_hold", slope_deg="steep")
+
+
+def test_ruts_second_pass_sinks_less():
+    """Elastic-plastic soil (Wong): a later pass over the compacted track reloads the soil
+    elastically first, so it sinks less than the first pass over virgin ground."""
+    r = agro_mj.simulate("straight", soil="sandy_loam", duration=2.0, passes=2)
+    sink = r.table.groupby("pass_index")[["sinkage_rl", "sinkage_rr"]].mean().mean(axis=1)
+    assert sink[1] < 0.9 * sink[0]
+    assert any(e.kind == "pass_end" for e in r.events)
+
+
+def test_cli_run_writes_table_and_sidecar(tmp_path):
+    out = tmp_path / "run.csv"
+    res = CliRunner().invoke(main, ["run", "dlc", "--duration", "0.3", "--out", str(out), "--set", "run_in=2"])
+    assert res.exit_code == 0, res.output
+    assert "dlc on multibody" in res.output
+    header = out.read_text().splitlines()[0].split(",")
+    assert tuple(header[: len(COLUMNS)]) == COLUMNS
+    side = json.loads(out.with_suffix(".json").read_text())
+    assert side["scenario"] == "dlc" and side["error"] is None
+
+
+def test_cli_run_parquet(tmp_path):
+    import pandas as pd
+
+    out = tmp_path / "run.parquet"
+    res = CliRunner().invoke(main, ["run", "coast_down", "--duration", "0.2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert len(pd.read_parquet(out)) == 21
+
+
+def test_cli_errors_are_clear():
+    runner = CliRunner()
+    res = runner.invoke(main, ["run", "dlc", "--set", "nonsense"])
+    assert res.exit_code != 0 and "is not key=value" in res.output
+    res = runner.invoke(main, ["run", "dlc", "--soil", "quicksand"])
+    assert res.exit_code != 0 and "known" in res.output and "Traceback" not in res.output
+    res = runner.invoke(main, ["run", "dlc", "--out", "x.txt"])
+    assert res.exit_code != 0 and ".csv or .parquet" in res.output
+
+
+def test_cli_lists_and_help():
+    runner = CliRunner()
+    res = runner.invoke(main, ["run", "--list"])
+    assert res.exit_code == 0 and "slope_deg" in res.output and "dlc" in res.output
+    res = runner.invoke(main, ["--help"])
+    for command in ("run", "vehicle", "terrain", "bench"):
+        assert command in res.output
+    for command in (["run"], ["vehicle", "show"], ["bench"], ["terrain"]):
+        assert runner.invoke(main, command + ["--help"]).exit_code == 0
+
+
+def test_cli_vehicle_show_prints_paper_mass_and_wheelbase():
+    res = CliRunner().invoke(main, ["vehicle", "show", "hunter_se_paper"])
+    assert res.exit_code == 0
+    assert "100.000  kg" in res.output and "0.890  m" in res.output
+    res = CliRunner().invoke(main, ["vehicle", "show", "tractor"])
+    assert res.exit_code != 0 and "hunter_se" in res.output
+
+
+def test_bench_quick_json():
+    res = CliRunner().invoke(main, ["bench", "--json", "--quick"])
+    assert res.exit_code == 0, res.output
+    figures = json.loads(res.output[res.output.index("{"):])
+    for key in ("mj_step_us", "full_step_us", "overhead_ratio", "dlc_rtf_multibody"):
+        assert figures[key] > 0
