@@ -24,10 +24,17 @@ def _best(fn, repeats: int) -> float:
 
 
 def bench_multibody(quick: bool = False) -> dict:
-    """mj_step_us (bare MuJoCo step of the same model, compiled loop), mj_step_python_us
-    (the same from a Python loop), full_step_us (our step: tyre-soil forces on four wheels,
-    chassis controllers, aero), overhead_ratio = full / bare, dlc_rtf_multibody (10 s dlc
-    at 1 kHz, simulated time / wall time, everything included)."""
+    """Step costs of the multibody plant against a bare ``mj_step`` of the same model.
+
+    Both are timed from the same state (the robot rolling at 2 m/s on its tyres): the bare
+    step keeps the tyre wrenches of that state frozen in ``xfrc_applied`` and computes
+    nothing, our full step evaluates the tyre-soil contact of four wheels, the chassis
+    controllers and aero every step. Each is run in chunks of 200 steps restarted from the
+    saved state, so both see the same contact situation (no chassis contact).
+    mj_step_us: bare, compiled loop; mj_step_python_us: bare, Python loop; full_step_us /
+    full_step_soil_us: ours on hard ground / sandy loam; overhead_ratio = full / bare (hard),
+    overhead_ratio_soil likewise; dlc_rtf_multibody: the 10 s dlc at 1 kHz, simulated time
+    over wall time with everything included (driver, logging)."""
     from agro_mj.drive import MODE_DRIVE, wheel_speed_targets
     from agro_mj.multibody import MultibodyPlant, bare_steps
     from agro_mj.simulation import simulate
@@ -36,41 +43,58 @@ def bench_multibody(quick: bool = False) -> dict:
     from terrain.soil import get_soil
     from terrain.soilmap import SoilMap
 
-    n = 2000 if quick else 20000
+    chunks = 10 if quick else 100
     repeats = 2 if quick else 5
     v = load(C.DEFAULT_VEHICLE)
-    plant = MultibodyPlant(v, load_terrain("flat"), SoilMap.uniform(get_soil("hard")))
-    omega = wheel_speed_targets(v, 2.0, 0.0, plant.rolling_radius())
-
-    def full():
+    out = {}
+    for soil in ("hard", "sandy_loam"):
+        plant = MultibodyPlant(v, load_terrain("flat"), SoilMap.uniform(get_soil(soil)))
+        omega = wheel_speed_targets(v, 2.0, 0.0, plant.rolling_radius())
         plant.reset(speed=2.0)
-        plant.advance(n, 0.0, omega, MODE_DRIVE)
+        plant.advance(500, 0.0, omega, MODE_DRIVE)
+        model, data = plant.model, plant.data
+        state_spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        saved = np.empty(mujoco.mj_stateSize(model, state_spec))
+        mujoco.mj_getState(model, data, saved, state_spec)
+        cstate = plant.cstate.copy()
 
-    model, data = plant.model, plant.data
+        def restore():
+            mujoco.mj_setState(model, data, saved, state_spec)
+            plant.cstate[:] = cstate
 
-    def bare():
-        plant.reset(speed=2.0)
-        bare_steps(model, data, n)
+        def full():
+            for _ in range(chunks):
+                restore()
+                plant.advance(200, 0.0, omega, MODE_DRIVE)
 
-    def bare_python():
-        plant.reset(speed=2.0)
-        for _ in range(n):
-            mujoco.mj_step(model, data)
+        def bare():
+            for _ in range(chunks):
+                restore()
+                bare_steps(model, data, 200)
 
-    full(), bare()  # compile / warm caches
-    t_full = _best(full, repeats) / n * 1e6
-    t_bare = _best(bare, repeats) / n * 1e6
-    t_py = _best(bare_python, repeats) / n * 1e6
+        def bare_python():
+            for _ in range(chunks):
+                restore()
+                for _ in range(200):
+                    mujoco.mj_step(model, data)
+
+        full(), bare()  # warm up
+        n = chunks * 200
+        t_full = _best(full, repeats) / n * 1e6
+        t_bare = _best(bare, repeats) / n * 1e6
+        if soil == "hard":
+            out["mj_step_us"] = round(t_bare, 3)
+            out["mj_step_python_us"] = round(_best(bare_python, repeats) / n * 1e6, 3)
+            out["full_step_us"] = round(t_full, 3)
+            out["overhead_ratio"] = round(t_full / t_bare, 3)
+        else:
+            out["full_step_soil_us"] = round(t_full, 3)
+            out["overhead_ratio_soil"] = round(t_full / t_bare, 3)
     simulate("dlc", duration=0.5)
     duration = 2.0 if quick else 10.0
     wall = _best(lambda: simulate("dlc", duration=duration), 1 if quick else 3)
-    return {
-        "mj_step_us": round(t_bare, 3),
-        "mj_step_python_us": round(t_py, 3),
-        "full_step_us": round(t_full, 3),
-        "overhead_ratio": round(t_full / t_bare, 3),
-        "dlc_rtf_multibody": round(duration / wall, 1),
-    }
+    out["dlc_rtf_multibody"] = round(duration / wall, 1)
+    return out
 
 
 def bench_contact(quick: bool = False) -> dict:

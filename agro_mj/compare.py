@@ -259,3 +259,37 @@ def effect_budget(scenario: str = "dlc", steer: str = "closed", signals=HEADLINE
         b = df[s].iloc[0]
         df[f"share_{s}"] = (b - df[s]) / b if b > 0 else math.nan
     return df
+
+
+# --------------------------------------------------------------------------- integrator accuracy
+
+
+def integrator_accuracy(scenario: str = "dlc", dts=(2e-3, 1e-3, 5e-4), reference_dt: float = 1e-4,
+                        ode=("rk45", "lsoda"), signals=("yaw_rate", "roll", "ay"), **kwargs) -> pd.DataFrame:
+    """Accuracy of the analytic plant's integrators against its own fixed-step run at
+    ``reference_dt``: every run replays the same commands (the multibody run's at 1 ms), so
+    only the integration differs. Rows: ``fixed dt=...`` and each ``ode`` method (at 1 ms
+    control-period bookkeeping); columns: MAE and max error per signal, wall time [s]."""
+    import time
+
+    from agro_mj.simulation import simulate
+
+    reference_mb = _run(scenario, "multibody", **kwargs)
+    t = reference_mb.table
+    replay = lambda: Replay(t["t"].to_numpy(), t["speed_cmd"].to_numpy(), t["steer_cmd"].to_numpy(),  # noqa: E731
+                            t["mode"].to_numpy())
+    ref = _run(scenario, "analytic", driver=replay(), **{**kwargs, "dt": reference_dt})
+    variants = [(f"fixed dt={dt * 1e3:g} ms", dt, None) for dt in dts] + [(m, 1e-3, m) for m in ode]
+    rows = []
+    for name, dt, method in variants:
+        t0 = time.perf_counter()
+        with plant_options(analytic={"integrator": method} if method else None):
+            res = _run(scenario, "analytic", driver=replay(), **{**kwargs, "dt": dt})
+        wall = time.perf_counter() - t0
+        c = compare_results(ref, res, mode="replay")
+        row = {"variant": name, "wall_s": wall, "error": res.error}
+        for s in signals:
+            row[f"{s}_mae"] = c.signals[s]["mae"]
+            row[f"{s}_max"] = c.signals[s]["max"]
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -43,6 +43,7 @@ from agro_mj.tyre.kernel import (
     mf_relaxation_lengths,
     mf_vertical_force,
     mf_effective_radius,
+    mf_vertical_stiffness,
     slip_state_step,
 )
 from agro_mj.tyre import params as TP
@@ -63,6 +64,9 @@ _GL_W = np.array([
     0.1012285362903763, 0.2223810344533745, 0.3137066458778873, 0.3626837833783620,
     0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763,
 ])
+# leading-arc nodes: x = x0 sin(phi), phi = pi/4 (xi + 1) on [0, pi/2]
+_ARC_SIN = np.sin(0.25 * np.pi * (_GL_X + 1.0))
+_ARC_WCOS = _GL_W * np.cos(0.25 * np.pi * (_GL_X + 1.0)) * 0.25 * np.pi
 _V_SMOOTH = 0.05  # speed below which compaction resistance fades linearly to zero [m/s]
 
 
@@ -113,11 +117,10 @@ def soil_load(soil, z, r0, b, z_ground, z_max):
     total = 0.0
     # x = x0 sin(phi), phi in [0, pi/2]: smooth integrand at the arc's end
     for k in range(8):
-        phi = 0.25 * math.pi * (_GL_X[k] + 1.0)
-        x = x0 * math.sin(phi)
+        x = x0 * _ARC_SIN[k]
         s = z - r0 + math.sqrt(max(r0 * r0 - x * x, 0.0))
-        total += _GL_W[k] * soil_pressure(soil, s, b, z_ground, s + dz) * math.cos(phi)
-    return b * x0 * 0.25 * math.pi * total
+        total += _ARC_WCOS[k] * soil_pressure(soil, s, b, z_ground, s + dz)
+    return b * x0 * total
 
 
 @njit(cache=True)
@@ -139,31 +142,48 @@ def compaction_resistance(soil, z, b, z_ground, z_max):
 
 
 @njit(cache=True)
+def _balance(P, soil, delta, z, r0, b, omega, fx, fy, gamma, pressure, z_ground, s_max):
+    """Tyre force minus soil load [N] when the penetration delta splits at sinkage z."""
+    return mf_vertical_force(P, delta - z, omega, fx, fy, gamma, pressure) - soil_load(soil, z, r0, b, z_ground, s_max)
+
+
+@njit(cache=True)
 def split_penetration(P, soil, delta, r0, b, omega, fx, fy, gamma, pressure, z_ground, s_max, z_guess):
-    """Solve Fz_tyre(delta - z) = W_soil(z) for the sinkage z in [0, delta] [m] (Illinois)."""
+    """Solve Fz_tyre(delta - z) = W_soil(z) for the sinkage z in [0, delta] [m].
+
+    Two Newton steps from the last step's sinkage (an ordinary step converges in one or two
+    evaluations); when they do not converge, a bracketed Illinois (regula falsi) search on
+    [0, delta], where the imbalance is monotone. Converged when the force imbalance is
+    below 1e-4 N or the bracket below 1 nm."""
     if soil[S_RIGID] > 0.5 or delta <= 0.0:
         return 0.0
+    if 0.0 < z_guess < delta:
+        # Newton from the last step's sinkage: the soil's local stiffness from its power law
+        # W ~ z^(n + 1/2), the tyre's from MF
+        z = z_guess
+        for _ in range(2):
+            ws = soil_load(soil, z, r0, b, z_ground, s_max)
+            g = mf_vertical_force(P, delta - z, omega, fx, fy, gamma, pressure) - ws
+            if abs(g) < 1e-4:
+                return z
+            slope = mf_vertical_stiffness(P, delta - z, omega, fx, fy, gamma, pressure) + (soil[S_N] + 0.5) * ws / z
+            step = g / max(slope, 1e-9)
+            z = min(max(z + step, 0.5 * z), 0.5 * (z + delta))  # stay inside (0, delta)
+        g = _balance(P, soil, delta, z, r0, b, omega, fx, fy, gamma, pressure, z_ground, s_max)
+        if abs(g) < 1e-4:
+            return z
     lo, hi = 0.0, delta
     g_lo = mf_vertical_force(P, delta, omega, fx, fy, gamma, pressure)
     g_hi = -soil_load(soil, delta, r0, b, z_ground, s_max)
-    # warm start: a tight bracket around the previous sinkage when it holds the root
-    if 0.0 < z_guess < delta:
-        a = z_guess * 0.98
-        c = min(z_guess * 1.02 + 1e-7, delta)
-        ga = mf_vertical_force(P, delta - a, omega, fx, fy, gamma, pressure) - soil_load(soil, a, r0, b, z_ground, s_max)
-        gc = mf_vertical_force(P, delta - c, omega, fx, fy, gamma, pressure) - soil_load(soil, c, r0, b, z_ground, s_max)
-        if ga >= 0.0 and gc <= 0.0:
-            lo, hi, g_lo, g_hi = a, c, ga, gc
     side = 0
     z = 0.5 * (lo + hi)
-    tol_f = 1e-6  # [N]: absolute, so a light wheel on a stiff tyre still converges
     for _ in range(60):
         if g_lo == g_hi:
             z = 0.5 * (lo + hi)
         else:
             z = (lo * g_hi - hi * g_lo) / (g_hi - g_lo)
-        g = mf_vertical_force(P, delta - z, omega, fx, fy, gamma, pressure) - soil_load(soil, z, r0, b, z_ground, s_max)
-        if abs(g) < tol_f or hi - lo < 1e-10:
+        g = _balance(P, soil, delta, z, r0, b, omega, fx, fy, gamma, pressure, z_ground, s_max)
+        if abs(g) < 1e-4 or hi - lo < 1e-9:
             break
         if g > 0.0:
             lo, g_lo = z, g

@@ -1,0 +1,70 @@
+"""``agro-mj compare SCENARIO``: both plants on one scenario, errors per signal.
+
+The lead registers the command on the root group (``main.add_command(compare_command)``, or
+``register(main)``), importing this module at the end of ``agro_mj/cli.py`` (it imports the
+shared ``scenario_options`` and ``parse_sets`` from there). ``--plot`` draws the paper's Fig. 6
+with ``viz.plots.comparison_figure``, imported lazily by name (``importlib``), so that
+``agro_mj`` never imports ``viz`` at module import.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+import click
+
+from agro_mj.analytic import EFFECTS, INTEGRATORS
+from agro_mj.cli import parse_sets, scenario_options
+from agro_mj.compare import STEER_MODES
+
+
+@click.command("compare")
+@click.argument("scenario")
+@click.option("--json", "as_json", is_flag=True, help="Print the comparison as one JSON object.")
+@click.option("--plot", type=click.Path(dir_okay=False), default=None,
+              help="Write the paper's Fig. 6 (steer, yaw rate, roll, ay; both plants) to this PNG.")
+@click.option("--steer", type=click.Choice(STEER_MODES), default="closed", show_default=True,
+              help="closed: each plant under its own driver; replay: the analytic plant gets the "
+                   "multibody run's commands.")
+@click.option("--effect", "effects", multiple=True, type=click.Choice(EFFECTS),
+              help="Add an effect the paper's model lacks to the analytic plant (repeatable).")
+@click.option("--no-camber", is_flag=True, help="Analytic plant without Eq. 23's camber (the MJCF has none).")
+@click.option("--integrator", type=click.Choice(INTEGRATORS), default="fixed", show_default=True,
+              help="Analytic plant's integrator.")
+@scenario_options
+def compare_command(scenario, as_json, plot, steer, effects, no_camber, integrator, vehicle, terrain, soil,
+                    speed, duration, dt, sets):
+    """Run SCENARIO on the multibody and the analytic plant; print MAE, RMSE and max error
+    per signal (analytic minus multibody)."""
+    from agro_mj.compare import compare
+
+    options = {}
+    if effects:
+        options["effects"] = tuple(effects)
+    if no_camber:
+        options["camber"] = False
+    if integrator != "fixed":
+        options["integrator"] = integrator
+    try:
+        result = compare(scenario, steer=steer, vehicle=vehicle, terrain=terrain, soil=soil, speed=speed,
+                         duration=duration, dt=dt, analytic_options=options or None, **parse_sets(sets))
+    except (KeyError, ValueError) as exc:
+        raise click.ClickException(str(exc).strip("'\"")) from exc
+    if as_json:
+        click.echo(json.dumps(result.to_json(), indent=2, default=str))
+    else:
+        click.echo(result.format_table())
+    if plot:
+        try:
+            plots = importlib.import_module("viz.plots")
+        except ModuleNotFoundError as exc:
+            raise click.ClickException(f"--plot needs the viz package ({exc})") from exc
+        path = plots.comparison_figure(result.multibody, result.analytic, plot)
+        if not as_json:
+            click.echo(f"wrote {path}")
+
+
+def register(root: click.Group) -> None:
+    """Add ``compare`` to the root command group."""
+    root.add_command(compare_command)
