@@ -57,6 +57,7 @@ class Result:
     events: list[Event] = field(default_factory=list)
     meta: dict = field(default_factory=dict)
     error: str | None = None
+    ground: object = None  # the heightfield after the run when ruts changed it (not saved)
 
     @property
     def ok(self) -> bool:

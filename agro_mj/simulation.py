@@ -131,6 +131,8 @@ def simulate(
                 error = f"{plant.fault}, physics step {k * substeps + done}"
                 break
             bar.update(1)
+        if setup.ruts and hasattr(plant, "sync_hfield"):
+            plant.sync_hfield()  # MuJoCo's ground (collision, render) follows the ruts
         if p + 1 < passes:
             events.append(Event(t + t_offset, "pass_end", f"pass {p + 1} of {passes}"))
         if error:
@@ -143,6 +145,7 @@ def simulate(
         meta={"terrain": terrain_name, "terrain_args": dict(setup.terrain_args) if terrain is None else {}, "soil": soil_map.soils[0].name if len(soil_map.soils) == 1 else "map",
               "dt": dt, "output_rate": output_rate, "params": setup.params, "course": setup.course},
         error=error,
+        ground=plant.hf if setup.ruts else None,
     )
     if error:
         raise SimulationError(f"{scenario} ({model}): {error}", result)
