@@ -502,7 +502,12 @@ def _check_seeds(scenario: str, grid: dict, fixed: dict) -> None:
         for key in grid:  # scenario parameters that shape the terrain (e.g. slope_deg)
             if key not in ("seed", "terrain") and key not in SIMULATE_KEYS:
                 kwargs[key] = grid[key][0]
-        seeded_terrain(scenario, kwargs, seeds[0])
+        try:
+            seeded_terrain(scenario, kwargs, seeds[0])
+        except GridError:
+            raise
+        except Exception:  # noqa: BLE001 -- other bad inputs fail their own runs, recorded
+            pass
 
 
 def _write_spec(out: Path, scenario: str, grid: dict, fixed: dict, distance) -> None:
@@ -627,7 +632,7 @@ def _dask_rows(tasks, dask, workers):
     else:
         raise ValueError(f"dask = {dask!r}: use 'local', a scheduler address (tcp://host:8786) or a Client")
     try:
-        futures = client.map(run_one, tasks, pure=False, key=[f"agro-mj-run-{t['run_id']}" for t in tasks])
+        futures = client.map(run_one, tasks, pure=False)
         by_key = {f.key: t for f, t in zip(futures, tasks)}
         for fut in distributed.as_completed(futures):
             try:

@@ -15,7 +15,7 @@ from agro_mj import vehicle
 from agro_mj.tyre import MagicFormula
 from terrain.soil import get_soil, rigid_wheel_sinkage
 
-PLANTS = ["multibody"]
+PLANTS = ["multibody", "analytic"]
 
 G = 9.81
 
