@@ -169,3 +169,34 @@ def bench_analytic(quick: bool = False) -> dict:
 
 
 BENCHMARKS.append(bench_analytic)
+
+
+def bench_sweep(quick: bool = False) -> dict:
+    """sweep_runs_per_min_1 / _2: throughput of `agro_mj.sweep.sweep` (runs per minute) on a
+    local process pool of 1 and 2 workers, measured back to back: 16 (quick: 8) ``straight``
+    runs of 1 s on the multibody plant (speeds 0.5 .. 2.75 m/s on sandy loam), each writing its
+    parquet and json, plus the summary. Pool start-up is excluded: every worker is started and
+    warmed (imports, numba caches, one 0.05 s run) before the clock starts. Best of 3 (quick: 1).
+    sweep_speedup_2 = runs_per_min_2 / runs_per_min_1 (at most the free cores)."""
+    import tempfile
+    from concurrent.futures import ProcessPoolExecutor
+    from pathlib import Path
+
+    from agro_mj.sweep import _warm_worker, sweep
+
+    n, repeats = (8, 1) if quick else (16, 3)
+    grid = {"speed": [round(0.5 + 0.15 * i, 2) for i in range(n)]}
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="agro-mj-bench-sweep-") as tmp:
+        for workers in (1, 2):
+            with ProcessPoolExecutor(max_workers=workers, initializer=_warm_worker) as pool:
+                list(pool.map(time.sleep, [0.5] * workers))  # every worker started and warmed
+                dirs = iter(range(repeats))
+                wall = _best(lambda: sweep("straight", grid, Path(tmp) / f"w{workers}-{next(dirs)}", workers=workers,
+                                           executor=pool, progress=False, duration=1.0), repeats)
+            out[f"sweep_runs_per_min_{workers}"] = round(n / wall * 60.0, 1)
+    out["sweep_speedup_2"] = round(out["sweep_runs_per_min_2"] / out["sweep_runs_per_min_1"], 2)
+    return out
+
+
+BENCHMARKS.append(bench_sweep)

@@ -109,7 +109,8 @@ def _parse_item(token: str, item: str) -> list:
         if b < a:
             raise GridError(f"grid token {token!r}: range {item!r} is empty (write a..b with a <= b)")
         return list(range(a, b + 1))
-    if isinstance(parse_value(lo), (int, float)) and isinstance(parse_value(hi), (int, float)):
+    numeric = [isinstance(parse_value(side), (int, float)) for side in (lo, hi) if side.strip()]
+    if any(numeric) or not numeric:
         raise GridError(f"grid token {token!r}: range {item!r} must have integer ends (a..b, inclusive)")
     return [parse_value(item)]  # a string that happens to contain '..' (e.g. a relative path)
 
@@ -152,6 +153,8 @@ def expand(grid: dict, scenario: str | None = None, **fixed) -> list[dict]:
     for key, values in grid.items():
         if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
             raise GridError(f"grid key {key!r}: values must be a list, got {values!r}")
+        if not len(list(values)):
+            raise GridError(f"grid key {key!r} has no values")
     keys = list(grid)
     runs = []
     for combo in itertools.product(*(list(grid[k]) for k in keys)):
@@ -462,6 +465,7 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
     out = Path(out)
     runs_dir = out / "runs"
     runs_dir.mkdir(parents=True, exist_ok=True)
+    _remove_stale_temporaries(runs_dir)
     _write_spec(out, scenario, grid, fixed, distance)
 
     tasks, done = [], {}
@@ -487,7 +491,21 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
                 bar.set_postfix(failed=failed)
     finally:
         bar.close()
-    return write_summary(out, runs)
+    df = write_summary(out, runs)
+    df.attrs.update(runs=len(runs), skipped=len(runs) - len(tasks), ran=len(tasks))
+    return df
+
+
+def _remove_stale_temporaries(runs_dir: Path) -> None:
+    """Delete the half-written files (``.<name>.<pid>.tmp``) of processes that no longer run."""
+    for tmp in runs_dir.glob(".*.tmp"):
+        try:
+            pid = int(tmp.name.rsplit(".", 2)[-2])
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            tmp.unlink(missing_ok=True)
+        except (ValueError, IndexError, PermissionError, OSError):
+            pass
 
 
 def _check_seeds(scenario: str, grid: dict, fixed: dict) -> None:
@@ -560,6 +578,7 @@ def _execute(tasks: list[dict], dask, workers, executor):
         n = workers or os.cpu_count() or 1
         if n < 0:
             raise ValueError(f"workers = {workers} must be >= 0")
+        import agro_mj.simulation  # noqa: F401 -- forked workers inherit the imported modules
         yield from _pool_rows(tasks, lambda: ProcessPoolExecutor(max_workers=min(n, len(tasks))), own=True,
                               width=2 * n)
 
