@@ -176,7 +176,8 @@ def bench_sweep(quick: bool = False) -> dict:
     local process pool of 1 and 2 workers, measured back to back: 16 (quick: 8) ``straight``
     runs of 1 s on the multibody plant (speeds 0.5 .. 2.75 m/s on sandy loam), each writing its
     parquet and json, plus the summary. Pool start-up is excluded: every worker is started and
-    warmed (imports, numba caches, one 0.05 s run) before the clock starts. Best of 3 (quick: 1).
+    warmed (imports, numba caches, one 0.05 s run), and this process by a 2-run sweep, before
+    the clock starts. Best of 3 (quick: 1).
     sweep_speedup_2 = runs_per_min_2 / runs_per_min_1 (at most the free cores)."""
     import tempfile
     from concurrent.futures import ProcessPoolExecutor
@@ -191,6 +192,8 @@ def bench_sweep(quick: bool = False) -> dict:
         for workers in (1, 2):
             with ProcessPoolExecutor(max_workers=workers, initializer=_warm_worker) as pool:
                 list(pool.map(time.sleep, [0.5] * workers))  # every worker started and warmed
+                sweep("straight", {"speed": [1.0, 2.0]}, Path(tmp) / f"warm{workers}", executor=pool,
+                      progress=False, duration=0.1)  # and this process (first parquet writes)
                 dirs = iter(range(repeats))
                 wall = _best(lambda: sweep("straight", grid, Path(tmp) / f"w{workers}-{next(dirs)}", workers=workers,
                                            executor=pool, progress=False, duration=1.0), repeats)

@@ -178,9 +178,17 @@ def terrain(ctx: click.Context, list_: bool) -> None:
             click.echo(f"{name:<16} {description}")
 
 
+def _register_commands() -> None:
+    """Commands kept in their own modules (they import this module's shared options)."""
+    from agro_mj.cli_sweep import sweep
+
+    main.add_command(sweep)
+
+
 def _load_plugins() -> None:
     for ep in entry_points(group="agro_mj.cli"):
         ep.load()(main)
 
 
+_register_commands()
 _load_plugins()

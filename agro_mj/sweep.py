@@ -353,6 +353,11 @@ def write_row(runs_dir: Path, row: dict, events=()) -> Path:
     return path
 
 
+def _inputs_row(inputs: dict) -> dict:
+    """The inputs as summary columns: numbers and strings as given, objects by name."""
+    return {k: v if isinstance(v, (int, float, str, np.number)) else _canon(v) for k, v in inputs.items()}
+
+
 def run_one(task: dict) -> dict:
     """Run one combination, write ``runs/<run_id>.parquet`` (the time series, partial for a
     fault) and then ``runs/<run_id>.json``; return the summary row. Never raises for a
@@ -365,8 +370,7 @@ def run_one(task: dict) -> dict:
     inputs = task["inputs"]
     runs_dir = Path(task["out"]) / "runs"
     kwargs = dict(inputs)
-    row = {"run_id": rid, "scenario": scenario, **{k: _canon(v) if not isinstance(v, (int, float, str))
-                                                    else v for k, v in inputs.items()}}
+    row = {"run_id": rid, "scenario": scenario, **_inputs_row(inputs)}
     result, error, driven = None, None, (True,) * 4
     try:
         vehicle = kwargs.get("vehicle") or _default_vehicle()
@@ -630,8 +634,9 @@ def _pool_rows(tasks, make_pool, own: bool, width: int):
 
 
 def _failed_row(task: dict, reason: str) -> dict:
-    row = {"run_id": task["run_id"], "scenario": task["scenario"], **{k: _canon(v) for k, v in task["inputs"].items()},
-           **dict.fromkeys(METRICS, float("nan")), "success": False, "reason": reason, "series": None, "wall_s": float("nan")}
+    row = {"run_id": task["run_id"], "scenario": task["scenario"], **_inputs_row(task["inputs"]),
+           **dict.fromkeys(METRICS, float("nan")), "success": False, "reason": reason, "series": None,
+           "wall_s": float("nan")}
     write_row(Path(task["out"]) / "runs", row)
     return row
 
