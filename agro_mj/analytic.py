@@ -19,8 +19,9 @@ Mechanics (details and every departure from the paper's print: ``docs/analytic.m
 - kinematic Ackermann steering of the actuated delta_s; camber from travel and steer
   (Eq. 23) applied only through the spin axis the contact sees (``camber=True``).
 
-``effects`` switches on physics the multibody plant has and the paper's model lacks, to
-measure each one's share of the difference between the plants (``docs/comparison.md``):
+``effects`` switches on physics the multibody plant has and the paper's print lacks, to
+measure each one's share of the difference between the plants (``docs/comparison.md``;
+`DEFAULT_EFFECTS` are on unless ``effects=()`` asks for the print's model):
 ``"unsprung_inertia"`` (rotational inertia of uprights, knuckles and wheels moving with the
 body), ``"wheel_gyro"`` (spin angular momentum coupled to the body: gyroscopic moments and
 the absolute spin rate), ``"steer_servo"`` (the MJCF's position servos on the front kingpins
@@ -47,7 +48,7 @@ from agro_mj import constants as C
 from agro_mj import contact as K
 from agro_mj.aero import pack_aero
 from agro_mj.initial import settled_pose
-from agro_mj.drive import CS_DELTA, CS_INT0, new_chassis_state, pack_chassis, wheel_torques
+from agro_mj.drive import CS_INT0, new_chassis_state, pack_chassis, wheel_torques
 from agro_mj.tyre import MagicFormula
 from agro_mj.vehicle import Vehicle, body_inertia_tensor_principal
 from terrain.presets import Terrain
@@ -56,7 +57,15 @@ from terrain.soil import N_SOIL_PARAMS
 from terrain.soilmap import SoilMap
 
 INTEGRATORS = ("fixed", "rk45", "lsoda")
-EFFECTS = ("unsprung_inertia", "wheel_gyro", "steer_servo")
+EFFECTS = ("unsprung_inertia", "wheel_gyro", "steer_servo", "chassis_contact")
+DEFAULT_EFFECTS = ("unsprung_inertia", "wheel_gyro")
+"""On by default: they are the rigid-body inertia terms of the same 14 DOF (the paper's print
+omits them; "physics done right"). ``effects=()`` gives the paper's model as printed."""
+# chassis-ground penalty contact (``chassis_contact``): per sample point of the collision box,
+# about MuJoCo's default soft contact (solref 0.02 s, critically damped) for the whole robot
+# resting on a few points
+CHASSIS_CONTACT_STIFFNESS = 7.0e4  # [N/m]
+CHASSIS_CONTACT_DAMPING = 2.5e3  # [N s/m]
 ODE_RTOL = 1e-6
 ODE_ATOL = 1e-8
 
@@ -64,6 +73,12 @@ ODE_ATOL = 1e-8
 @lru_cache(maxsize=8)
 def _scene_model(scene_path: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(scene_path)
+
+
+@lru_cache(maxsize=8)
+def _tyre(path: str, mtime_ns: int) -> MagicFormula:
+    """The parsed tyre file (read once per file version; its packed array is only read)."""
+    return MagicFormula.from_tir(path)
 
 
 def _chassis_frame_inertia(model, data, body: int, rot0: np.ndarray) -> np.ndarray:
@@ -111,6 +126,14 @@ def pack_analytic(vehicle: Vehicle, camber: bool = True, effects=()) -> np.ndarr
     A[AK.A_F_UINERTIA] = 1.0 if "unsprung_inertia" in effects else 0.0
     A[AK.A_F_GYRO] = 1.0 if "wheel_gyro" in effects else 0.0
     A[AK.A_F_SERVO] = 1.0 if "steer_servo" in effects else 0.0
+    A[AK.A_F_CHASSIS] = 1.0 if "chassis_contact" in effects else 0.0
+    box = model.geom(C.CHASSIS_COLLISION_GEOM)
+    floor = model.geom(C.FLOOR_GEOM)
+    A[AK.A_CB_POS:AK.A_CB_POS + 3] = box.pos
+    A[AK.A_CB_SIZE:AK.A_CB_SIZE + 3] = box.size
+    A[AK.A_CB_K] = CHASSIS_CONTACT_STIFFNESS
+    A[AK.A_CB_C] = CHASSIS_CONTACT_DAMPING
+    A[AK.A_CB_MU] = max(box.friction[0], floor.friction[0])  # MuJoCo takes the larger
     for k, w in enumerate(C.WHEELS):
         sb = model.body(C.SUSPENSION[w]).id
         wb = model.body(C.WHEEL[w]).id
@@ -175,7 +198,7 @@ class AnalyticPlant:
         integrator: str = "fixed",
         *,
         camber: bool = True,
-        effects=(),
+        effects=DEFAULT_EFFECTS,
     ):
         if integrator not in INTEGRATORS:
             raise ValueError(f"unknown integrator {integrator!r}; known: {', '.join(INTEGRATORS)}")
@@ -189,7 +212,7 @@ class AnalyticPlant:
         self.dt = float(dt)
         self.integrator = integrator
         self.effects = tuple(effects)
-        self.tyre = MagicFormula.from_tir(vehicle.tyre_path)
+        self.tyre = _tyre(str(vehicle.tyre_path), vehicle.tyre_path.stat().st_mtime_ns)
         self.ruts = RutMap.like(terrain.heightfield) if ruts else None
         self.hf = terrain.heightfield
         self.ap = pack_analytic(vehicle, camber, self.effects)
@@ -325,6 +348,15 @@ class AnalyticPlant:
             )
 
         method = "RK45" if self.integrator == "rk45" else "LSODA"
+        dy0 = fun(t0, y0)
+        if not np.all(np.isfinite(dy0)):  # solve_ivp would loop on a NaN initial step size
+            if st[AK.ST_CODE] == AK.BAD_WHEEL:
+                return 0
+            bad = int(np.flatnonzero(~np.isfinite(dy0))[0])
+            st[AK.ST_CODE] = AK.BAD_SOLVER
+            self._solver_message = (f"{method} cannot start: the rate of state '{AK.ODE_STATE_NAMES[bad]}' "
+                                    f"is not finite at t={t0:.4f} s")
+            return 0
         with np.errstate(all="ignore"):
             sol = solve_ivp(fun, (t0, t0 + period), y0, method=method, rtol=ODE_RTOL, atol=ODE_ATOL,
                             max_step=period)
@@ -332,11 +364,14 @@ class AnalyticPlant:
         self.ode_stats["periods"] += 1
         y_end = sol.y[:, -1]
         if sol.status < 0 or not np.all(np.isfinite(y_end)):
+            wheel_fault = st[AK.ST_CODE] == AK.BAD_WHEEL
             name, t_bad = self._diagnose(fun, sol, y0, t0)
             st[AK.ST_CODE] = AK.BAD_SOLVER
+            what = f"wheel {C.WHEELS[st[AK.ST_WHEEL]]} force turned non-finite" if wheel_fault else ""
             self._solver_message = (f"{method} failed ({sol.message.strip().rstrip('.')}): state "
-                                    f"'{name}' diverged at t={t_bad:.4f} s")
+                                    f"'{name}' diverged at t={t_bad:.4f} s" + (f" ({what})" if what else ""))
             return int(max(0, min(n - 1, math.floor((float(sol.t[-1]) - t0) / dt + 1e-9))))
+        st[AK.ST_CODE] = AK.OK  # trial evaluations the solver rejected may have flagged a wheel
         self.X[:] = y_end[:AK.N_X]
         q = self.X[AK.X_Q:AK.X_Q + 4]
         q /= np.linalg.norm(q)

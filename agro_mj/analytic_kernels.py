@@ -71,6 +71,12 @@ _AP_FIELDS = (
     ("SCTRL", 1),  # servo ctrl range [rad]
     ("SFORCE", 1),  # servo force range [N m]
     ("SKD", 1),  # kingpin joint damping alone (part of SKV) [N m s/rad]
+    ("F_CHASSIS", 1),
+    ("CB_POS", 3),  # chassis collision box centre, chassis-origin frame [m]
+    ("CB_SIZE", 3),  # its half sizes [m]
+    ("CB_K", 1),  # penalty stiffness per sample point [N/m]
+    ("CB_C", 1),  # penalty damping per sample point [N s/m]
+    ("CB_MU", 1),  # friction coefficient
 )
 _off = {}
 _i = 0
@@ -84,6 +90,10 @@ A_SREF, A_SMIN, A_SMAX, A_KB = (_off[k] for k in ("SREF", "SMIN", "SMAX", "KB"))
 A_CAM0, A_CAMT, A_CAMS, A_HST, A_SIDE, A_GRAV = (_off[k] for k in ("CAM0", "CAMT", "CAMS", "HST", "SIDE", "GRAV"))
 A_F_CAMBER, A_F_UINERTIA, A_F_GYRO, A_F_SERVO = (_off[k] for k in ("F_CAMBER", "F_UINERTIA", "F_GYRO", "F_SERVO"))
 A_SKP, A_SKV, A_SJ, A_SCTRL, A_SFORCE, A_SKD = (_off[k] for k in ("SKP", "SKV", "SJ", "SCTRL", "SFORCE", "SKD"))
+A_F_CHASSIS, A_CB_POS, A_CB_SIZE, A_CB_K, A_CB_C, A_CB_MU = (_off[k] for k in ("F_CHASSIS", "CB_POS", "CB_SIZE", "CB_K",
+                                                                          "CB_C", "CB_MU"))
+CB_NX, CB_NY = 5, 3  # sample grid on the collision box's bottom face
+CB_V_SLIP = 0.05  # speed below which the chassis' Coulomb friction is regularised [m/s]
 
 X_P, X_Q, X_V, X_W, X_S, X_SD, X_PHI, X_OM, X_DEL, X_DELD = 0, 3, 7, 10, 13, 17, 21, 25, 29, 31
 N_X = 33
@@ -367,6 +377,46 @@ def aero_wrench(X, R, aero, wind, out):
     aero_body(aero, bx, by, bz, out)
 
 
+@njit(cache=True)
+def chassis_contact(AP, X, R, H, hmeta, out):
+    """``chassis_contact`` effect: penalty contact of the MJCF's chassis collision box with the
+    ground (the multibody plant's belly contact), sampled at a CB_NX x CB_NY grid on its bottom
+    face: normal force k pen + c pen_rate (never pulling), regularised Coulomb friction.
+    Adds the body-frame force and moment about the sprung CoM to out[0:6]."""
+    g0, g1, g2 = AP[A_G], AP[A_G + 1], AP[A_G + 2]
+    w0, w1, w2 = X[X_W], X[X_W + 1], X[X_W + 2]
+    vb0, vb1, vb2 = _mat3t_vec(R, 0, X[X_V], X[X_V + 1], X[X_V + 2])
+    k, c, mu = AP[A_CB_K], AP[A_CB_C], AP[A_CB_MU]
+    for i in range(CB_NX):
+        for j in range(CB_NY):
+            r0 = AP[A_CB_POS] + AP[A_CB_SIZE] * (2.0 * i / (CB_NX - 1) - 1.0) - g0
+            r1 = AP[A_CB_POS + 1] + AP[A_CB_SIZE + 1] * (2.0 * j / (CB_NY - 1) - 1.0) - g1
+            r2 = AP[A_CB_POS + 2] - AP[A_CB_SIZE + 2] - g2
+            p0, p1, p2 = _mat3_vec(R, 0, r0, r1, r2)
+            px, py, pz = X[X_P] + p0, X[X_P + 1] + p1, X[X_P + 2] + p2
+            h, nx, ny, nz = hf_height_normal(H, hmeta, px, py)
+            pen = nz * (h - pz)
+            if not (pen > 0.0):
+                continue
+            u0 = vb0 + w1 * r2 - w2 * r1
+            u1 = vb1 + w2 * r0 - w0 * r2
+            u2 = vb2 + w0 * r1 - w1 * r0
+            v0, v1, v2 = _mat3_vec(R, 0, u0, u1, u2)
+            vn = v0 * nx + v1 * ny + v2 * nz
+            fn = max(k * pen - c * vn, 0.0)
+            t0, t1, t2 = v0 - vn * nx, v1 - vn * ny, v2 - vn * nz
+            vt = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+            ft = mu * fn / max(vt, CB_V_SLIP)
+            F0, F1, F2 = fn * nx - ft * t0, fn * ny - ft * t1, fn * nz - ft * t2
+            b0, b1, b2 = _mat3t_vec(R, 0, F0, F1, F2)
+            out[0] += b0
+            out[1] += b1
+            out[2] += b2
+            out[3] += r1 * b2 - r2 * b1
+            out[4] += r2 * b0 - r0 * b2
+            out[5] += r0 * b1 - r1 * b0
+
+
 # --------------------------------------------------------------------------- dynamics
 
 
@@ -586,6 +636,8 @@ def advance_fixed(
             status[ST_WHEEL] = bad
             return step
         aero_wrench(X, R, aero, wind, aero_w)
+        if AP[A_F_CHASSIS] > 0.5:
+            chassis_contact(AP, X, R, H, hmeta, aero_w)
         delta_s = steering_actuator(cp, cs, cmd[CMD_STEER], dt)
         tfl, tfr = ackermann(delta_s, cp[CP_L], cp[CP_BF])
         wheel_torques(cp, cs, omega_t, om, angle, int(cmd[CMD_MODE]), dt, motor, brakes)
@@ -679,10 +731,14 @@ def ode_rhs(
     bad = contacts(AP, y, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid,
                    P, r0, b, opt, period, cstate_s, diag_s, soil_buf, status, False, False, scr)
     if bad >= 0:
+        status[ST_CODE] = BAD_WHEEL
+        status[ST_WHEEL] = bad
         for i in range(N_Y):
             dy[i] = math.nan
         return dy
     aero_wrench(y, R, aero, wind, aero_w)
+    if AP[A_F_CHASSIS] > 0.5:
+        chassis_contact(AP, y, R, H, hmeta, aero_w)
     for i in range(cs.size):
         cs_s[i] = cs[i]
     for k in range(4):
@@ -735,6 +791,8 @@ def commit_contacts(AP, X, aux, work, spin, Mm, acc, omd, aero_w, tau,
     if bad >= 0:
         return bad
     aero_wrench(X, R, aero, wind, aero_w)
+    if AP[A_F_CHASSIS] > 0.5:
+        chassis_contact(AP, X, R, H, hmeta, aero_w)
     for i in range(cs.size):
         cs_s[i] = cs[i]
     wheel_torques(cp, cs_s, cmd[CMD_OMEGA0:CMD_OMEGA0 + 4], X[X_OM:X_OM + 4], X[X_PHI:X_PHI + 4],

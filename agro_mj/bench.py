@@ -132,7 +132,8 @@ def bench_analytic(quick: bool = False) -> dict:
     tyre-soil contact on hard ground, controllers, aero, equations of motion; n steps in one
     compiled call), analytic_step_soil_us (the same on sandy loam), dlc_rtf_analytic (10 s
     dlc at 1 kHz via ``agro_mj.simulate(model="analytic")``, everything included) and
-    dlc_rtf_analytic_rk45 / _lsoda (2 s of the dlc with solve_ivp, 100 Hz control periods)."""
+    dlc_rtf_analytic_rk45 / _lsoda (2 s of the dlc on hard ground with solve_ivp, 100 Hz
+    control periods)."""
     from agro_mj.analytic import AnalyticPlant
     from agro_mj.compare import plant_options
     from agro_mj.drive import MODE_DRIVE, wheel_speed_targets
@@ -163,7 +164,8 @@ def bench_analytic(quick: bool = False) -> dict:
     for integrator in ("rk45", "lsoda"):
         d = 0.5 if quick else 2.0
         with plant_options(analytic={"integrator": integrator}):
-            wall = _best(lambda: simulate("dlc", model="analytic", duration=d), 1)
+            simulate("dlc", model="analytic", duration=0.05)  # compile
+            wall = _best(lambda: simulate("dlc", model="analytic", duration=d), 1 if quick else 2)
         out[f"dlc_rtf_analytic_{integrator}"] = round(d / wall, 2)
     return out
 

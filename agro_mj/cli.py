@@ -11,6 +11,7 @@ from importlib.metadata import entry_points
 import click
 
 from agro_mj import constants as C
+from agro_mj.cli_options import parse_sets, scenario_options
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -54,33 +55,6 @@ def vehicle_show(name: str) -> None:
 
 
 # --------------------------------------------------------------------------- run
-
-
-def parse_sets(values: tuple[str, ...]) -> dict[str, str]:
-    """``--set key=value`` pairs -> dict (values parsed later by the scenario)."""
-    out = {}
-    for item in values:
-        key, sep, value = item.partition("=")
-        if not sep or not key:
-            raise click.BadParameter(f"{item!r} is not key=value", param_hint="--set")
-        out[key.strip()] = value.strip()
-    return out
-
-
-def scenario_options(f):
-    """The options every scenario command shares (run, play, compare, sweep)."""
-    opts = [
-        click.option("--vehicle", default=C.DEFAULT_VEHICLE, show_default=True, help="robot name or vehicle.toml path"),
-        click.option("--terrain", default=None, help="terrain preset or .png/.npy heightfield (scenario default)"),
-        click.option("--soil", default=None, help="soil preset (scenario default)"),
-        click.option("--speed", type=float, default=None, help="speed [m/s] (scenario default)"),
-        click.option("--duration", type=float, default=None, help="simulated time [s] (scenario default)"),
-        click.option("--dt", type=float, default=1e-3, show_default=True, help="physics step [s]"),
-        click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="scenario parameter (repeatable)"),
-    ]
-    for opt in reversed(opts):
-        f = opt(f)
-    return f
 
 
 def list_scenarios() -> None:
@@ -179,9 +153,11 @@ def terrain(ctx: click.Context, list_: bool) -> None:
 
 
 def _register_commands() -> None:
-    """Commands kept in their own modules (they import this module's shared options)."""
+    """Commands kept in their own modules."""
+    from agro_mj.cli_compare import compare_command
     from agro_mj.cli_sweep import sweep
 
+    main.add_command(compare_command)
     main.add_command(sweep)
 
 

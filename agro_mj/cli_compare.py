@@ -1,8 +1,6 @@
 """``agro-mj compare SCENARIO``: both plants on one scenario, errors per signal.
 
-The lead registers the command on the root group (``main.add_command(compare_command)``, or
-``register(main)``), importing this module at the end of ``agro_mj/cli.py`` (it imports the
-shared ``scenario_options`` and ``parse_sets`` from there). ``--plot`` draws the paper's Fig. 6
+`agro_mj.cli` adds it to the root group. ``--plot`` draws the paper's Fig. 6
 with ``viz.plots.comparison_figure``, imported lazily by name (``importlib``), so that
 ``agro_mj`` never imports ``viz`` at module import.
 """
@@ -15,7 +13,7 @@ import json
 import click
 
 from agro_mj.analytic import EFFECTS, INTEGRATORS
-from agro_mj.cli import parse_sets, scenario_options
+from agro_mj.cli_options import parse_sets, scenario_options
 from agro_mj.compare import STEER_MODES
 
 

@@ -200,8 +200,9 @@ def plant_options(analytic: dict | None = None, multibody_edit=None):
 # --------------------------------------------------------------------------- effect budget
 
 
-def _mb_stiff_servo(plant) -> None:
-    """Multibody edit: steering servos 10x stiffer and with proportional damping (kinematic-like)."""
+def mb_stiff_servo(plant) -> None:
+    """Multibody edit: steering servos 10x stiffer (kp and force range; kv kept, so the lag
+    kv/kp falls from 10 ms to 1 ms): close to the analytic plant's kinematic steering."""
     m = plant.model
     for a in plant.act_steer:
         m.actuator_gainprm[a, 0] *= 10.0
@@ -209,7 +210,18 @@ def _mb_stiff_servo(plant) -> None:
         m.actuator_forcerange[a] *= 10.0
 
 
-def _mb_no_unsprung_inertia(plant) -> None:
+def mb_no_chassis_contact(plant) -> None:
+    """Multibody edit: the chassis collision box no longer touches the ground (the analytic
+    plant has no chassis-ground contact)."""
+    import mujoco
+
+    m = plant.model
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, C.CHASSIS_COLLISION_GEOM)
+    m.geom_contype[g] = 0
+    m.geom_conaffinity[g] = 0
+
+
+def mb_no_unsprung_inertia(plant) -> None:
     """Multibody edit: rotational inertia of the unsprung bodies (uprights, knuckles, wheels
     but their spin axis) scaled to 1e-3 of its value -- the analytic plant's point masses."""
     import mujoco
@@ -234,13 +246,31 @@ def _mb_no_unsprung_inertia(plant) -> None:
 
 EFFECTS = {
     # name: (analytic options that add it, description)
-    "camber (Eq. 23, analytic only)": ({"camber": False}, "analytic without its camber law (the MJCF has none)"),
+    "camber (Eq. 23, analytic only)": ({"camber": False, "effects": ()}, "analytic without its camber law (the MJCF has none)"),
     "unsprung rotational inertia": ({"effects": ("unsprung_inertia",)}, "added to the analytic plant"),
     "wheel gyroscopics": ({"effects": ("wheel_gyro",)}, "added to the analytic plant"),
     "steering servo compliance": ({"effects": ("steer_servo",)}, "MJCF position servos added to the analytic plant"),
+    "default analytic plant (inertia + gyroscopics)": ({"effects": ("unsprung_inertia", "wheel_gyro")},
+                                                       "agro_mj.analytic.DEFAULT_EFFECTS"),
     "all of the above": ({"camber": False, "effects": ("unsprung_inertia", "wheel_gyro", "steer_servo")},
                          "analytic with every effect, without camber"),
 }
+
+
+def multibody_crosscheck(scenario: str = "dlc", **kwargs) -> pd.DataFrame:
+    """The effect budget measured from the other side: the analytic paper model replaying the
+    commands of multibody runs in which an effect is switched off (``mb_stiff_servo``,
+    ``mb_no_unsprung_inertia``); one row per multibody variant with the headline MAEs."""
+    rows = []
+    for name, edit in (("multibody as shipped", None), ("servos 10x stiffer", mb_stiff_servo),
+                       ("unsprung rotational inertia x1e-3", mb_no_unsprung_inertia)):
+        with plant_options(multibody_edit=edit):
+            ref = _run(scenario, "multibody", **kwargs)
+        t = ref.table
+        drv = Replay(t["t"].to_numpy(), t["speed_cmd"].to_numpy(), t["steer_cmd"].to_numpy(), t["mode"].to_numpy())
+        c = compare_results(ref, _run(scenario, "analytic", driver=drv, **kwargs), mode="replay")
+        rows.append({"multibody variant": name, **{s: c.signals[s]["mae"] for s in ("yaw_rate", "roll", "ay")}})
+    return pd.DataFrame(rows)
 
 
 def effect_budget(scenario: str = "dlc", steer: str = "closed", signals=HEADLINE, **kwargs) -> pd.DataFrame:
@@ -249,7 +279,7 @@ def effect_budget(scenario: str = "dlc", steer: str = "closed", signals=HEADLINE
     per variant, columns ``variant`` and the signals' MAE, plus ``share_<signal>`` = the
     fraction of the baseline MAE the change removes."""
     rows = []
-    base = compare(scenario, steer=steer, **kwargs)
+    base = compare(scenario, steer=steer, analytic_options={"effects": ()}, **kwargs)
     rows.append({"variant": "paper model (baseline)", **{s: base.signals[s]["mae"] for s in signals}})
     for name, (options, _) in EFFECTS.items():
         c = compare(scenario, steer=steer, analytic_options=options, **kwargs)

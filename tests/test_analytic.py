@@ -159,9 +159,9 @@ def test_nan_state_and_nan_steer_are_faults_naming_what_and_when(robot):
     assert p.advance(10, 0.0, omega, MODE_DRIVE) == 0
     assert "wz (body)" in p.fault and "t=0.0100" in p.fault
     p.reset(speed=2.0)
-    done = p.advance(10, math.nan, omega, MODE_DRIVE)  # the steering command poisons the front wheels
+    done = p.advance(10, math.nan, omega, MODE_DRIVE)  # the steering command poisons the state
     assert done < 10
-    assert "wheel fl" in p.fault
+    assert p.fault.startswith("non-finite") and f"t={done * 1e-3:.4f} s" in p.fault
 
 
 def test_ode_solver_failure_names_the_diverged_state(robot):
@@ -172,7 +172,11 @@ def test_ode_solver_failure_names_the_diverged_state(robot):
     p.cstate[2, 0] = math.nan  # corrupt a tyre slip state of wheel rl: its force turns NaN
     done = p.advance(10, 0.0, omega, MODE_DRIVE)
     assert done < 10
-    assert "RK45 failed" in p.fault and "diverged at t=" in p.fault and "state '" in p.fault
+    assert p.fault == "non-finite wheel rl force at t=0.0100 s"
+    p.reset(speed=2.0)
+    p.X[AK.X_W] = 1e5  # a roll rate no step can follow: the unsprung masses fly off, the solver gives up
+    assert p.advance(10, 0.0, omega, MODE_DRIVE) < 10
+    assert p.fault.startswith("RK45 failed") and "state 'travel rate" in p.fault and "diverged at t=0.0000 s" in p.fault
 
 
 # --------------------------------------------------------------------------- mechanics

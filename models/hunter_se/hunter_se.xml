@@ -37,7 +37,7 @@
         <geom type="box" size="0.03 0.02 0.05" contype="0" conaffinity="0" group="2" rgba="0.5 0.5 0.5 1"/>
       </default>
       <default class="steer_servo">
-        <position kp="800" kv="8" ctrlrange="-0.384 0.384" forcerange="-30 30"/>
+        <position kp="8000" kv="17" ctrlrange="-0.384 0.384" forcerange="-30 30"/>
       </default>
       <default class="drive_motor">
         <motor ctrlrange="-25 25"/>

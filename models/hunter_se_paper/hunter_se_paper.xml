@@ -39,7 +39,7 @@
         <geom type="box" size="0.03 0.02 0.05" contype="0" conaffinity="0" group="2" rgba="0.5 0.5 0.5 1"/>
       </default>
       <default class="steer_servo">
-        <position kp="2000" kv="20" ctrlrange="-0.5 0.5" forcerange="-60 60"/>
+        <position kp="20000" kv="40" ctrlrange="-0.5 0.5" forcerange="-60 60"/>
       </default>
       <default class="drive_motor">
         <motor ctrlrange="-20 20"/>

@@ -1,0 +1,34 @@
+"""Options and parsing shared by the ``agro-mj`` commands (run, play, compare, sweep)."""
+
+from __future__ import annotations
+
+import click
+
+from agro_mj import constants as C
+
+
+def parse_sets(values: tuple[str, ...]) -> dict[str, str]:
+    """``--set key=value`` pairs -> dict (values parsed later by the scenario)."""
+    out = {}
+    for item in values:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise click.BadParameter(f"{item!r} is not key=value", param_hint="--set")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def scenario_options(f):
+    """The options every scenario command shares (run, play, compare, sweep)."""
+    opts = [
+        click.option("--vehicle", default=C.DEFAULT_VEHICLE, show_default=True, help="robot name or vehicle.toml path"),
+        click.option("--terrain", default=None, help="terrain preset or .png/.npy heightfield (scenario default)"),
+        click.option("--soil", default=None, help="soil preset (scenario default)"),
+        click.option("--speed", type=float, default=None, help="speed [m/s] (scenario default)"),
+        click.option("--duration", type=float, default=None, help="simulated time [s] (scenario default)"),
+        click.option("--dt", type=float, default=1e-3, show_default=True, help="physics step [s]"),
+        click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="scenario parameter (repeatable)"),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
