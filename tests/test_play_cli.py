@@ -71,8 +71,12 @@ def test_play_both_plants_writes_video_recording_and_figure(monkeypatch, tmp_pat
     runs = {"multibody": synthetic_result(m), "analytic": synthetic_result(m, plant="analytic", phase=0.3)}
     monkeypatch.setattr(agro_mj, "simulate", lambda scenario, model, **kw: runs[model])
     pb = play("dlc", model="both", size=(160, 120), fps=10, out=tmp_path, camera="side", markers=True)
-    assert set(pb.paths) >= {"video", "rrd", "figure"}
+    assert set(pb.paths) >= {"video", "rrd", "figure", "table"}
     assert all(p.is_file() for p in pb.paths.values())
+    import json
+
+    metrics = json.loads(pb.paths["table"].with_suffix(".json").read_text())
+    assert {"yaw_rate", "roll", "ay", "steer"} <= set(metrics["signals"])
     assert mediapy.read_video(pb.paths["video"]).shape == (6, 120, 160, 3) == (pb.frames, 120, 160, 3)
     names = set(RrdReader(pb.paths["rrd"]).store().schema().entity_paths())
     assert {"/signals/yaw_rate/multibody", "/signals/yaw_rate/analytic", "/video"} <= names

@@ -7,7 +7,7 @@ terrain, soil) and raises `PlaybackOptionError` before anything is simulated.
 
 from __future__ import annotations
 
-import importlib
+import json
 import os
 import re
 import tempfile
@@ -19,6 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from agro_mj import constants as C
+from agro_mj.compare import compare
 from agro_mj.result import Result
 
 MODELS = ("multibody", "analytic", "both")
@@ -185,14 +186,11 @@ def _cone_bases(plan: Plan, result: Result) -> np.ndarray | None:
     return np.column_stack([xy, plan.terrain.heightfield.height(xy[:, 0], xy[:, 1])])
 
 
-def _comparison_table(a: Result, b: Result, path: Path, notes: list[str]) -> Path | None:
-    try:
-        compare = importlib.import_module("agro_mj.compare")
-    except ModuleNotFoundError:
-        notes.append("comparison table skipped: agro_mj.compare is not available in this version")
-        return None
-    table = compare.compare(a, b)
-    table.to_csv(path, index=False, float_format="%.6g")
+def _comparison_table(a: Result, b: Result, path: Path, notes: list[str]) -> Path:
+    """The comparison metrics as CSV at ``path`` and as JSON beside it (same stem)."""
+    comparison = compare(a, b)
+    comparison.to_csv(path, index=False, float_format="%.6g")
+    path.with_suffix(".json").write_text(json.dumps(comparison.to_json(), indent=2))
     return path
 
 
