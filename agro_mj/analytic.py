@@ -35,7 +35,6 @@ soil states advanced once per period.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from functools import lru_cache
 
@@ -46,14 +45,11 @@ from scipy.integrate import solve_ivp
 from agro_mj import analytic_kernels as AK
 from agro_mj import constants as C
 from agro_mj import contact as K
-from agro_mj.aero import pack_aero
+from agro_mj.drive import CS_INT0, new_chassis_state, wheel_torques
 from agro_mj.initial import settled_pose
-from agro_mj.drive import CS_INT0, new_chassis_state, pack_chassis, wheel_torques
-from agro_mj.tyre import MagicFormula
+from agro_mj.plant import TyreSoilPlant
 from agro_mj.vehicle import Vehicle, body_inertia_tensor_principal
 from terrain.presets import Terrain
-from terrain.ruts import RutMap
-from terrain.soil import N_SOIL_PARAMS
 from terrain.soilmap import SoilMap
 
 INTEGRATORS = ("fixed", "rk45", "lsoda")
@@ -73,12 +69,6 @@ ODE_ATOL = 1e-8
 @lru_cache(maxsize=8)
 def _scene_model(scene_path: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(scene_path)
-
-
-@lru_cache(maxsize=8)
-def _tyre(path: str, mtime_ns: int) -> MagicFormula:
-    """The parsed tyre file (read once per file version; its packed array is only read)."""
-    return MagicFormula.from_tir(path)
 
 
 def _chassis_frame_inertia(model, data, body: int, rot0: np.ndarray) -> np.ndarray:
@@ -174,7 +164,7 @@ def pack_analytic(vehicle: Vehicle, camber: bool = True, effects=()) -> np.ndarr
     return A
 
 
-class AnalyticPlant:
+class AnalyticPlant(TyreSoilPlant):
     """The Hunter SE as the paper's 14-DOF model with Magic Formula tyres on Bekker soil.
 
     Constructor and methods as `agro_mj.multibody.MultibodyPlant`; ``integrator`` is
@@ -204,20 +194,10 @@ class AnalyticPlant:
             raise ValueError(f"unknown integrator {integrator!r}; known: {', '.join(INTEGRATORS)}")
         if not (dt > 0.0 and math.isfinite(dt)):
             raise ValueError(f"dt = {dt!r} must be a positive number of seconds")
-        self.vehicle = vehicle
-        if ruts:  # ruts edit the ground in place: work on this plant's own copy (as multibody)
-            terrain = dataclasses.replace(terrain, heightfield=terrain.heightfield.copy())
-        self.terrain = terrain
-        self.soil_map = soil_map
-        self.dt = float(dt)
+        super().__init__(vehicle, terrain, soil_map, dt, resistances, ruts, tyre_pressure, wind)
         self.integrator = integrator
         self.effects = tuple(effects)
-        self.tyre = _tyre(str(vehicle.tyre_path), vehicle.tyre_path.stat().st_mtime_ns)
-        self.ruts = RutMap.like(terrain.heightfield) if ruts else None
-        self.hf = terrain.heightfield
         self.ap = pack_analytic(vehicle, camber, self.effects)
-        self.cp = pack_chassis(vehicle)
-        self.cs = new_chassis_state()
         self.cs_scratch = new_chassis_state()
         self.cmd = np.zeros(AK.N_CMD)
         self.X = np.zeros(AK.N_X)
@@ -229,22 +209,8 @@ class AnalyticPlant:
         self.omd = np.zeros(4)
         self.aero_w = np.zeros(6)
         self.tau = np.zeros(4)
-        self.cstate = np.zeros((4, K.N_STATE))
         self.cstate_scratch = np.zeros((4, K.N_STATE))
-        self.diag = np.zeros((4, K.N_DIAG))
         self.diag_scratch = np.zeros((4, K.N_DIAG))
-        self.status = np.zeros(4, dtype=np.int64)
-        self.motor = np.zeros(4)
-        self.brake = np.zeros(4)
-        self.opt = np.array([1.0 if resistances else 0.0, 1.0 if ruts else 0.0, tyre_pressure or 0.0])
-        self.soil_buf = np.zeros((4, N_SOIL_PARAMS))
-        self.aero = pack_aero(vehicle, resistances)
-        self.wind = np.asarray(wind, dtype=float)
-        self._rolling_radius = float(self.tyre.effective_radius(float(np.mean(vehicle.static_wheel_loads)), 0.0))
-        self.rut_grid = self.ruts.depth if self.ruts is not None else np.zeros((2, 2))
-        self._hmeta = self.hf.meta
-        self._soil = (soil_map.table, soil_map.field, soil_map.meta, soil_map.mode_int)
-        self._row = np.zeros(len(_plant_columns()))
         model = _scene_model(str(vehicle.scene_path))
         self._qpos = np.zeros(model.nq)
         qadr = lambda names: np.array([model.jnt_qposadr[model.joint(n).id] for n in names], dtype=np.int64)  # noqa: E731
@@ -253,7 +219,6 @@ class AnalyticPlant:
         self._qadr_wheel = qadr([C.WHEEL[w] for w in C.WHEELS])
         self._t = 0.0
         self._solver_message = ""
-        self.hfield_dirty = False
         self.ode_stats = {"nfev": 0, "periods": 0}
         self.reset()
 
@@ -288,10 +253,6 @@ class AnalyticPlant:
         for k in range(4):
             re = self.tyre.effective_radius(loads[k], speed / v.wheel_radius)
             X[AK.X_OM + k] = speed / float(re)
-
-    def rolling_radius(self) -> float:
-        """Effective rolling radius at the mean static load [m] (the chassis' speed scale)."""
-        return self._rolling_radius
 
     @property
     def time(self) -> float:
@@ -421,12 +382,6 @@ class AnalyticPlant:
         which = AK.STATE_NAMES[int(bad[0])] if bad.size else "mass matrix"
         return f"non-finite state ({which}) at t={self.time:.4f} s"
 
-    @property
-    def bogged(self) -> list[str]:
-        """Wheels sunk deeper than their radius during the last `advance`."""
-        mask = int(self.status[AK.ST_BOGGED])
-        return [w for k, w in enumerate(C.WHEELS) if mask >> k & 1] if mask else []
-
     def sync_hfield(self) -> None:
         """Nothing to copy (no MuJoCo model); clears ``hfield_dirty`` like the multibody plant."""
         self.hfield_dirty = False
@@ -445,8 +400,3 @@ class AnalyticPlant:
         """Kinetic + gravitational + suspension spring (and bump-stop) energy [J]."""
         return float(AK.energy_of(self.ap, self.X, self.aux))
 
-
-def _plant_columns():
-    from agro_mj.result import PLANT_COLUMNS
-
-    return PLANT_COLUMNS

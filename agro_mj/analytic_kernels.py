@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from agro_mj import contact as K
+from agro_mj.plant import wheel_columns
 from agro_mj.aero import aero_body
 from agro_mj.drive import CP_BF, CP_L, CS_DELTA, CS_INT0, ackermann, steering_actuator, wheel_torques
 from terrain.heightfield import hf_height_normal
@@ -823,22 +824,7 @@ def observe_row(AP, X, aux, cs, diag, motor, brakes, row):
     row[15] = cs[CS_DELTA]
     row[16] = aux[AUX_DFL]
     row[17] = aux[AUX_DFR]
-    base = 18
-    for k in range(4):
-        g = diag[k]
-        j = base + 9 * k
-        row[j] = g[K.D_FZ]
-        row[j + 1] = g[K.D_FX]
-        row[j + 2] = g[K.D_FY]
-        row[j + 3] = g[K.D_MZ]
-        row[j + 4] = g[K.D_KAPPA]
-        row[j + 5] = g[K.D_ALPHA]
-        row[j + 6] = g[K.D_SINKAGE]
-        row[j + 7] = X[X_OM + k]
-        row[j + 8] = X[X_S + k]
-    for k in range(4):
-        row[base + 36 + 2 * k] = motor[k]
-        row[base + 37 + 2 * k] = brakes[k]
+    wheel_columns(row, diag, X[X_OM:X_OM + 4], X[X_S:X_S + 4], motor, brakes)
 
 
 @njit(cache=True)

@@ -302,8 +302,6 @@ def integrator_accuracy(scenario: str = "dlc", dts=(2e-3, 1e-3, 5e-4), reference
     control-period bookkeeping); columns: MAE and max error per signal, wall time [s]."""
     import time
 
-    from agro_mj.simulation import simulate
-
     reference_mb = _run(scenario, "multibody", **kwargs)
     t = reference_mb.table
     replay = lambda: Replay(t["t"].to_numpy(), t["speed_cmd"].to_numpy(), t["steer_cmd"].to_numpy(),  # noqa: E731

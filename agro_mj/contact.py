@@ -40,7 +40,6 @@ from numba import njit
 
 from agro_mj.tyre.kernel import (
     mf_forces,
-    mf_relaxation_lengths,
     mf_vertical_force,
     mf_effective_radius,
     mf_vertical_stiffness,

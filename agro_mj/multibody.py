@@ -18,7 +18,6 @@ MuJoCo's step plus the compiled tyre-soil kernel, with no Python in between.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import os
 
@@ -29,17 +28,15 @@ from numba import njit, types
 
 from agro_mj import constants as C
 from agro_mj import contact as K
-from agro_mj.aero import aero_body, pack_aero
+from agro_mj.aero import aero_body
+from agro_mj.drive import CP_BF, CP_L, CS_DELTA, ackermann, new_chassis_state, steering_actuator, wheel_torques
 from agro_mj.initial import settled_pose
-from agro_mj.result import PLANT_COLUMNS
-from agro_mj.drive import CP_BF, CP_L, CS_DELTA, ackermann, new_chassis_state, pack_chassis, steering_actuator, wheel_torques
-from agro_mj.tyre import MagicFormula
+from agro_mj.plant import ST_BOGGED, ST_CODE, ST_STEP, ST_WHEEL, TyreSoilPlant, wheel_columns
 from agro_mj.vehicle import Vehicle
 from terrain.heightfield import hf_height_normal
 from terrain.mujoco_hfield import add_hfield_to_spec, write_hfield_data
 from terrain.presets import Terrain
-from terrain.ruts import RutMap, rut_depth_k, imprint_k
-from terrain.soil import N_SOIL_PARAMS
+from terrain.ruts import imprint_k, rut_depth_k
 from terrain.soilmap import SoilMap, soilmap_params
 
 
@@ -64,7 +61,6 @@ _mj_step2 = types.ExternalFunction("mj_step2", types.void(types.intp, types.intp
 
 # status codes written by the compiled loop
 OK, BAD_STATE, BAD_WHEEL = 0, 1, 2
-ST_CODE, ST_STEP, ST_WHEEL, ST_BOGGED = 0, 1, 2, 3
 
 # command vector read by the loop
 CMD_STEER, CMD_MODE, CMD_OMEGA0 = 0, 1, 2
@@ -96,7 +92,7 @@ def build_model(vehicle: Vehicle, terrain: Terrain | None = None, rut_reserve: f
     return model
 
 
-class MultibodyPlant:
+class MultibodyPlant(TyreSoilPlant):
     """The Hunter SE in MuJoCo with Magic Formula tyres on Bekker soil.
 
     ``advance(n, steer_cmd, omega_targets, mode)`` runs n physics steps; the result table's
@@ -116,17 +112,10 @@ class MultibodyPlant:
         tyre_pressure: float | None = None,
         wind: tuple[float, float, float] = (0.0, 0.0, 0.0),
     ):
-        self.vehicle = vehicle
-        if ruts:  # ruts edit the ground in place: work on this plant's own copy
-            terrain = dataclasses.replace(terrain, heightfield=terrain.heightfield.copy())
-        self.terrain = terrain
-        self.soil_map = soil_map
-        self.tyre = MagicFormula.from_tir(vehicle.tyre_path)
-        self.ruts = RutMap.like(terrain.heightfield) if ruts else None
-        self.model = build_model(vehicle, terrain, rut_reserve=0.3 if ruts else 0.0)
+        super().__init__(vehicle, terrain, soil_map, dt, resistances, ruts, tyre_pressure, wind)
+        self.model = build_model(vehicle, self.terrain, rut_reserve=0.3 if ruts else 0.0)
         self.model.opt.timestep = dt
         self.data = mujoco.MjData(self.model)
-        self.dt = dt
         m = self.model
         self.chassis = m.body(C.CHASSIS_BODY).id
         self.wheel_body = np.array([m.body(C.WHEEL[w]).id for w in C.WHEELS], dtype=np.int64)
@@ -140,26 +129,8 @@ class MultibodyPlant:
         )
         self.act_brake = np.array([m.actuator(C.BRAKE[w]).id for w in C.WHEELS], dtype=np.int64)
         self.accel_adr = m.sensor_adr[m.sensor(C.SENSOR_ACCEL).id]
-        self.hf = terrain.heightfield
-        self.cp = pack_chassis(vehicle)
-        self.cs = new_chassis_state()
         self.cmd = np.zeros(N_CMD)
-        self.cstate = np.zeros((4, K.N_STATE))
-        self.diag = np.zeros((4, K.N_DIAG))
-        self.status = np.zeros(4, dtype=np.int64)
-        self.motor = np.zeros(4)
-        self.brake = np.zeros(4)
-        self.opt = np.array([1.0 if resistances else 0.0, 1.0 if ruts else 0.0, tyre_pressure or 0.0])
-        self.soil_buf = np.zeros((4, N_SOIL_PARAMS))
-        self.aero = pack_aero(vehicle, resistances)
-        self.wind = np.asarray(wind, dtype=float)
-        self._rolling_radius = float(self.tyre.effective_radius(float(np.mean(vehicle.static_wheel_loads)), 0.0))
-        self.rut_grid = self.ruts.depth if self.ruts is not None else np.zeros((2, 2))
         self.hfield_id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_HFIELD, C.FLOOR_GEOM)
-        self.hfield_dirty = False
-        self._row = np.zeros(len(PLANT_COLUMNS))
-        self._hmeta = self.hf.meta
-        self._soil = (soil_map.table, soil_map.field, soil_map.meta, soil_map.mode_int)
 
     # ------------------------------------------------------------------ state
 
@@ -185,10 +156,6 @@ class MultibodyPlant:
             re = self.tyre.effective_radius(loads[k], speed / v.wheel_radius)
             d.qvel[self.wheel_dadr[k]] = speed / float(re)
         mujoco.mj_forward(m, d)
-
-    def rolling_radius(self) -> float:
-        """Effective rolling radius at the mean static load [m] (the chassis' speed scale)."""
-        return self._rolling_radius
 
     @property
     def time(self) -> float:
@@ -223,12 +190,6 @@ class MultibodyPlant:
             return None
         what = "state (qpos/qvel)" if code == BAD_STATE else f"wheel {C.WHEELS[self.status[ST_WHEEL]]} force"
         return f"non-finite {what} at t={self.time:.4f} s"
-
-    @property
-    def bogged(self) -> list[str]:
-        """Wheels sunk deeper than their radius during the last `advance`."""
-        mask = int(self.status[ST_BOGGED])
-        return [w for k, w in enumerate(C.WHEELS) if mask >> k & 1] if mask else []
 
     def sync_hfield(self) -> None:
         """Copy the rutted heightfield into the MuJoCo model (collision and render)."""
@@ -386,22 +347,12 @@ def _observe(xipos, xmat, qpos, qvel, sensordata, accel_adr, gravity, chassis, w
     row[15] = cs[CS_DELTA]
     row[16] = qpos[steer_qadr[0]]
     row[17] = qpos[steer_qadr[1]]
-    base = 18
+    omega = np.empty(4)
+    travel = np.empty(4)
     for k in range(4):
-        g = diag[k]
-        j = base + 9 * k
-        row[j] = g[K.D_FZ]
-        row[j + 1] = g[K.D_FX]
-        row[j + 2] = g[K.D_FY]
-        row[j + 3] = g[K.D_MZ]
-        row[j + 4] = g[K.D_KAPPA]
-        row[j + 5] = g[K.D_ALPHA]
-        row[j + 6] = g[K.D_SINKAGE]
-        row[j + 7] = qvel[wheel_dadr[k]]
-        row[j + 8] = qpos[susp_qadr[k]]
-    for k in range(4):
-        row[base + 36 + 2 * k] = motor[k]
-        row[base + 37 + 2 * k] = brakes[k]
+        omega[k] = qvel[wheel_dadr[k]]
+        travel[k] = qpos[susp_qadr[k]]
+    wheel_columns(row, diag, omega, travel, motor, brakes)
 
 
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
