@@ -1,19 +1,18 @@
 """``agro-mj compare SCENARIO``: both plants on one scenario, errors per signal.
 
 `agro_mj.cli` adds it to the root group. ``--plot`` draws the paper's Fig. 6
-with ``viz.plots.comparison_figure``, imported lazily by name (``importlib``), so that
-``agro_mj`` never imports ``viz`` at module import.
+with the ``"comparison"`` figure writer that ``viz`` registers (`agro_mj.cli_options`), so
+``agro_mj`` never imports ``viz``.
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 
 import click
 
 from agro_mj.analytic import EFFECTS, INTEGRATORS
-from agro_mj.cli_options import parse_sets, scenario_options
+from agro_mj.cli_options import figure_writer, parse_sets, scenario_options
 from agro_mj.compare import STEER_MODES
 
 
@@ -54,11 +53,7 @@ def compare_command(scenario, as_json, plot, steer, effects, no_camber, integrat
     else:
         click.echo(result.format_table())
     if plot:
-        try:
-            plots = importlib.import_module("viz.plots")
-        except ModuleNotFoundError as exc:
-            raise click.ClickException(f"--plot needs the viz package ({exc})") from exc
-        path = plots.comparison_figure(result.multibody, result.analytic, plot)
+        path = figure_writer("comparison")(result.multibody, result.analytic, plot)
         if not as_json:
             click.echo(f"wrote {path}")
 

@@ -1,4 +1,6 @@
-"""Options and parsing shared by the ``agro-mj`` commands (run, play, compare, sweep)."""
+"""Options and parsing shared by the ``agro-mj`` commands (run, play, compare, sweep), and the
+figure writers the layer above (``viz``) registers for commands of this layer (``--plot``),
+so that ``agro_mj`` never imports ``viz``."""
 
 from __future__ import annotations
 
@@ -32,3 +34,15 @@ def scenario_options(f):
     for opt in reversed(opts):
         f = opt(f)
     return f
+
+
+FIGURE_WRITERS: dict = {}
+"""Figure writers by name, registered by plugins: ``"comparison"``:
+``(result_multibody, result_analytic, path) -> path``."""
+
+
+def figure_writer(name: str):
+    """The registered figure writer ``name``, or a clear error when none is installed."""
+    if name not in FIGURE_WRITERS:
+        raise click.ClickException(f"no {name} figure writer is installed (the viz package registers it)")
+    return FIGURE_WRITERS[name]

@@ -121,8 +121,18 @@ def terrain_show(name: str, png: Path | None) -> None:
     click.echo(f"wrote {png}")
 
 
+def _comparison_figure(result_a, result_b, path):
+    """`viz.plots.comparison_figure`, imported when a figure is asked for (matplotlib is slow to load)."""
+    from viz.plots import comparison_figure
+
+    return comparison_figure(result_a, result_b, path)
+
+
 def register(root: click.Group) -> None:
     """Attach the viz commands to the ``agro-mj`` root group (entry point ``agro_mj.cli``)."""
+    from agro_mj.cli_options import FIGURE_WRITERS
+
+    FIGURE_WRITERS["comparison"] = _comparison_figure
     root.add_command(play_command)
     group = root.commands.get("terrain")
     if isinstance(group, click.Group):
