@@ -191,11 +191,21 @@ class MultibodyPlant(TyreSoilPlant):
         what = "state (qpos/qvel)" if code == BAD_STATE else f"wheel {C.WHEELS[self.status[ST_WHEEL]]} force"
         return f"non-finite {what} at t={self.time:.4f} s"
 
-    def sync_hfield(self) -> None:
-        """Copy the rutted heightfield into the MuJoCo model (collision and render)."""
-        if self.hfield_dirty and self.hfield_id >= 0:
-            write_hfield_data(self.model, self.hfield_id, self.hf)
-            self.hfield_dirty = False
+    def sync_hfield(self, margin: float = 0.5) -> None:
+        """Copy the ruts into the MuJoCo model's heightfield (collision and render): the grid
+        block within ``margin`` [m] of the wheels, which holds every node imprinted since the
+        last sync when it is called once per control period (at 5 m/s a wheel moves 5 cm)."""
+        if not (self.hfield_dirty and self.hfield_id >= 0):
+            return
+        x0, y0, dx, dy = self._hmeta
+        xy = self.data.xpos[self.wheel_body, :2]
+        ny, nx = self.hf.shape
+        i0 = int(np.clip(np.floor((xy[:, 0].min() - margin - x0) / dx), 0, nx))
+        i1 = int(np.clip(np.ceil((xy[:, 0].max() + margin - x0) / dx) + 1, 0, nx))
+        j0 = int(np.clip(np.floor((xy[:, 1].min() - margin - y0) / dy), 0, ny))
+        j1 = int(np.clip(np.ceil((xy[:, 1].max() + margin - y0) / dy) + 1, 0, ny))
+        write_hfield_data(self.model, self.hfield_id, self.hf, region=(j0, j1, i0, i1))
+        self.hfield_dirty = False
 
     def observe(self) -> np.ndarray:
         """The plant's signals at the current state, in `PLANT_COLUMNS` order."""

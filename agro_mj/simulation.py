@@ -125,14 +125,14 @@ def simulate(
                 break
             omega = wheel_speed_targets(v, cmd.speed, steer, plant.rolling_radius())
             done = plant.advance(substeps, cmd.steer, omega, mode)
+            if setup.ruts:
+                plant.sync_hfield()  # MuJoCo's ground (collision, render) follows the ruts as they form
             if plant.bogged:
                 events.append(Event(plant.time, "bogged_down", f"wheels {' '.join(plant.bogged)} sank deeper than the wheel radius"))
             if done < substeps:
                 error = f"{plant.fault}, physics step {k * substeps + done}"
                 break
             bar.update(1)
-        if setup.ruts and hasattr(plant, "sync_hfield"):
-            plant.sync_hfield()  # MuJoCo's ground (collision, render) follows the ruts
         if p + 1 < passes:
             events.append(Event(t + t_offset, "pass_end", f"pass {p + 1} of {passes}"))
         if error:

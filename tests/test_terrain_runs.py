@@ -74,3 +74,29 @@ def test_ruts_update_the_mujoco_ground():
     before = load_terrain("flat").heightfield.heights
     dug = before - r.ground.heights
     assert dug.max() > 1e-3 and dug.min() >= -1e-12
+
+
+def test_ruts_reach_mujoco_as_they_form():
+    """During a run with ruts, MuJoCo's own heightfield (what its collision and renderer use)
+    matches the rutted ground under the wheels' track, to MuJoCo's float32 resolution."""
+    from agro_mj.multibody import MultibodyPlant
+    from agro_mj.drive import MODE_DRIVE, wheel_speed_targets
+    from terrain.soil import get_soil
+    from terrain.soilmap import SoilMap
+
+    v = load()
+    plant = MultibodyPlant(v, load_terrain("flat"), SoilMap.uniform(get_soil("sandy_loam")), ruts=True)
+    plant.reset()
+    omega = wheel_speed_targets(v, 1.5, 0.0, plant.rolling_radius())
+    for _ in range(100):
+        plant.advance(10, 0.0, omega, MODE_DRIVE)
+        plant.sync_hfield()
+    hid = plant.hfield_id
+    m = plant.model
+    nrow, ncol = m.hfield_nrow[hid], m.hfield_ncol[hid]
+    data = m.hfield_data[m.hfield_adr[hid]: m.hfield_adr[hid] + nrow * ncol].reshape(nrow, ncol)
+    z_low = m.geom_pos[m.geom(C.FLOOR_GEOM).id, 2]
+    mujoco_heights = z_low + m.hfield_size[hid, 2] * data
+    dug = plant.hf.heights < -1e-4
+    assert dug.sum() > 20
+    np.testing.assert_allclose(mujoco_heights[dug], plant.hf.heights[dug], atol=1e-5)
