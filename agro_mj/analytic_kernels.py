@@ -29,11 +29,11 @@ import numpy as np
 from numba import njit
 
 from agro_mj import contact as K
-from agro_mj.plant import wheel_columns
+from agro_mj.plant import OPT_PRESSURE, OPT_RESIST, OPT_RUTS, ST_BOGGED, ST_CODE, ST_STEP, ST_WHEEL, ground_memory, wheel_columns
 from agro_mj.aero import aero_body
 from agro_mj.drive import CP_BF, CP_L, CS_DELTA, CS_INT0, ackermann, steering_actuator, wheel_torques
 from terrain.heightfield import hf_height_normal
-from terrain.ruts import imprint_k, rut_depth_k
+from terrain.ruts import rut_depth_k
 from terrain.soilmap import soilmap_params
 
 # --------------------------------------------------------------------------- layouts
@@ -119,12 +119,10 @@ N_AUX = 10
 # command vector (as multibody) and per-plant options
 CMD_STEER, CMD_MODE, CMD_OMEGA0 = 0, 1, 2
 N_CMD = 6
-OPT_RESIST, OPT_RUTS, OPT_PRESSURE = 0, 1, 2
 N_OPT = 3
 
 # status codes
 OK, BAD_STATE, BAD_WHEEL, BAD_SOLVER = 0, 1, 2, 3
-ST_CODE, ST_STEP, ST_WHEEL, ST_BOGGED = 0, 1, 2, 3
 
 # work array layout (per plant, per-wheel rows)
 W_CENTRE, W_VEL, W_AXIS_B, W_AXIS_W, W_FB, W_TB = 0, 3, 6, 9, 12, 15
@@ -361,12 +359,7 @@ def contacts(AP, X, R, work, spin, H, hmeta, soil_table, soil_field, soil_meta, 
         work[k, W_FB], work[k, W_FB + 1], work[k, W_FB + 2] = _mat3t_vec(R, 0, force[0], force[1], force[2])
         work[k, W_TB], work[k, W_TB + 1], work[k, W_TB + 2] = _mat3t_vec(R, 0, torque[0], torque[1], torque[2])
         if imprint:
-            if diag[k, K.D_SINKAGE] > r0:
-                status[ST_BOGGED] |= 1 << k
-            if opt[OPT_RUTS] > 0.0 and diag[k, K.D_SINKAGE] > 0.0:
-                heading = math.atan2(-axis[0], axis[1])
-                imprint_k(H, rut_grid, hmeta, soil_buf[k], centre[0], centre[1], heading,
-                          diag[k, K.D_SINKAGE], b, math.sqrt(2.0 * r0 * diag[k, K.D_SINKAGE]))
+            ground_memory(k, diag, status, opt, H, rut_grid, hmeta, soil_buf[k], centre, axis, r0, b)
     return -1
 
 

@@ -31,12 +31,13 @@ from agro_mj import contact as K
 from agro_mj.aero import aero_body
 from agro_mj.drive import CP_BF, CP_L, CS_DELTA, ackermann, new_chassis_state, steering_actuator, wheel_torques
 from agro_mj.initial import settled_pose
-from agro_mj.plant import ST_BOGGED, ST_CODE, ST_STEP, ST_WHEEL, TyreSoilPlant, wheel_columns
+from agro_mj.plant import (OPT_PRESSURE, OPT_RESIST, OPT_RUTS, ST_BOGGED, ST_CODE, ST_STEP, ST_WHEEL, TyreSoilPlant,
+                           ground_memory, wheel_columns)
 from agro_mj.vehicle import Vehicle
 from terrain.heightfield import hf_height_normal
 from terrain.mujoco_hfield import add_hfield_to_spec, write_hfield_data
 from terrain.presets import Terrain
-from terrain.ruts import imprint_k, rut_depth_k
+from terrain.ruts import rut_depth_k
 from terrain.soilmap import SoilMap, soilmap_params
 
 
@@ -67,7 +68,6 @@ CMD_STEER, CMD_MODE, CMD_OMEGA0 = 0, 1, 2
 N_CMD = 6
 
 # per-wheel options: scale of the rolling/compaction resistances (0 switches them off)
-OPT_RESIST, OPT_RUTS, OPT_PRESSURE = 0, 1, 2
 N_OPT = 3
 
 
@@ -296,12 +296,7 @@ def _advance(
             for i in range(3):
                 xfrc[bdy, i] = force[i]
                 xfrc[bdy, 3 + i] = torque[i]
-            if diag[k, K.D_SINKAGE] > r0:
-                status[ST_BOGGED] |= 1 << k
-            if opt[OPT_RUTS] > 0.0 and diag[k, K.D_SINKAGE] > 0.0:
-                heading = math.atan2(-axis[0], axis[1])
-                imprint_k(H, rut_grid, hmeta, soil_buf[k], centre[0], centre[1], heading,
-                          diag[k, K.D_SINKAGE], b, math.sqrt(2.0 * r0 * diag[k, K.D_SINKAGE]))
+            ground_memory(k, diag, status, opt, H, rut_grid, hmeta, soil_buf[k], centre, axis, r0, b)
             omega_meas[k] = qvel[wheel_dadr[k]]
             angle[k] = qpos[wheel_qadr[k]]
         # aerodynamics on the chassis centre of mass (Eqs. 33-35), body axes -> world

@@ -11,6 +11,8 @@ from __future__ import annotations
 import dataclasses
 from functools import lru_cache
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -22,12 +24,14 @@ from agro_mj.result import PLANT_COLUMNS
 from agro_mj.tyre import MagicFormula
 from agro_mj.vehicle import Vehicle
 from terrain.presets import Terrain
-from terrain.ruts import RutMap
+from terrain.ruts import RutMap, imprint_k
 from terrain.soil import N_SOIL_PARAMS
 from terrain.soilmap import SoilMap
 
 # fault status written by the plants' compiled loops
 ST_CODE, ST_STEP, ST_WHEEL, ST_BOGGED = 0, 1, 2, 3
+# the plants' option vector ``opt``: resistances scale, ruts on/off, tyre pressure [Pa]
+OPT_RESIST, OPT_RUTS, OPT_PRESSURE = 0, 1, 2
 WHEEL_COLUMNS_START = 18  # index of fz_fl in a PLANT_COLUMNS row
 
 
@@ -101,3 +105,16 @@ def wheel_columns(row, diag, omega, travel, motor, brakes):
         row[j + 8] = travel[k]
         row[WHEEL_COLUMNS_START + 36 + 2 * k] = motor[k]
         row[WHEEL_COLUMNS_START + 37 + 2 * k] = brakes[k]
+
+
+@njit(cache=True)
+def ground_memory(k, diag, status, opt, H, rut_grid, hmeta, soil, centre, axis, r0, b):
+    """After wheel k's contact: flag it bogged down when sunk deeper than its radius, and,
+    with ruts on, imprint its plastic sinkage into the ground (``terrain.ruts.imprint_k``)
+    over a patch of its width and leading-arc length."""
+    z = diag[k, K.D_SINKAGE]
+    if z > r0:
+        status[ST_BOGGED] |= 1 << k
+    if opt[OPT_RUTS] > 0.0 and z > 0.0:
+        heading = math.atan2(-axis[0], axis[1])
+        imprint_k(H, rut_grid, hmeta, soil, centre[0], centre[1], heading, z, b, math.sqrt(2.0 * r0 * z))
