@@ -45,6 +45,19 @@ class Event:
 
 
 @dataclass
+class GroundUpdate:
+    """The ground changed by ruts up to time ``t`` [s]: the heights of the node block
+    ``[j0:j1, i0:i1]`` of the run's heightfield from then on (others unchanged)."""
+
+    t: float
+    j0: int
+    j1: int
+    i0: int
+    i1: int
+    heights: np.ndarray
+
+
+@dataclass
 class Result:
     """One run. ``table`` has `COLUMNS` (plus `COMMAND_COLUMNS`); ``qpos`` (rows, nq) is the
     MJCF pose at each row, so any plant's run can be rendered on the same model."""
@@ -58,6 +71,7 @@ class Result:
     meta: dict = field(default_factory=dict)
     error: str | None = None
     ground: object = None  # the heightfield after the run when ruts changed it (not saved)
+    ground_history: list[GroundUpdate] = field(default_factory=list)  # at each pass end (ruts)
 
     @property
     def ok(self) -> bool:

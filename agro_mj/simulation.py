@@ -12,7 +12,7 @@ from agro_mj import constants as C
 from agro_mj import scenarios
 from agro_mj.drive import MODE_BRAKE, MODE_COAST, MODE_DRIVE, wheel_speed_targets
 from agro_mj.driver import DriverInput
-from agro_mj.result import PLANT_COLUMNS, Event, Result
+from agro_mj.result import PLANT_COLUMNS, Event, GroundUpdate, Result
 from agro_mj.vehicle import Vehicle, load
 from terrain.presets import Terrain, load_terrain
 from terrain.soil import get_soil
@@ -99,6 +99,8 @@ def simulate(
     data = np.full(((n_rows + 1) * passes, len(names)), np.nan)
     poses = np.zeros((len(data), plant.qpos().size))
     events: list[Event] = []
+    ground_history: list[GroundUpdate] = []
+    virgin = plant.hf.heights.copy() if setup.ruts else None
     error = None
     i = 0
     bar = tqdm(total=n_rows * passes, desc=f"{scenario} ({model})", unit="row", disable=not progress, leave=False)
@@ -133,6 +135,8 @@ def simulate(
                 error = f"{plant.fault}, physics step {k * substeps + done}"
                 break
             bar.update(1)
+        if setup.ruts:
+            ground_history.append(_ground_update(t + t_offset, virgin, plant.hf.heights))
         if p + 1 < passes:
             events.append(Event(t + t_offset, "pass_end", f"pass {p + 1} of {passes}"))
         if error:
@@ -146,10 +150,20 @@ def simulate(
               "dt": dt, "output_rate": output_rate, "params": setup.params, "course": setup.course},
         error=error,
         ground=plant.hf if setup.ruts else None,
+        ground_history=ground_history,
     )
     if error:
         raise SimulationError(f"{scenario} ({model}): {error}", result)
     return result
+
+
+def _ground_update(t: float, virgin: np.ndarray, heights: np.ndarray) -> GroundUpdate:
+    """The block of nodes the ruts have changed so far (the whole block, for a renderer)."""
+    rows, cols = np.nonzero(heights != virgin)
+    if rows.size == 0:
+        return GroundUpdate(t, 0, 0, 0, 0, heights[:0, :0].copy())
+    j0, j1, i0, i1 = rows.min(), rows.max() + 1, cols.min(), cols.max() + 1
+    return GroundUpdate(t, int(j0), int(j1), int(i0), int(i1), heights[j0:j1, i0:i1].copy())
 
 
 def _merge(events: list[Event]) -> list[Event]:

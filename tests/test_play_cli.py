@@ -98,3 +98,26 @@ def test_terrain_show_writes_a_png(tmp_path):
     assert png.is_file() and png.stat().st_size > 10_000
     res = CliRunner().invoke(main, ["terrain", "show", "moon", "--png", str(png)])
     assert res.exit_code == 2 and "moon" in res.output
+
+
+def test_ruts_are_redrawn_in_the_video(monkeypatch, tmp_path):
+    """A two-pass run on soft soil: after the first pass the ruts are written into the drawn
+    model's heightfield and re-uploaded to the GL context (`FrameRenderer.upload_hfield`)."""
+    import numpy as np
+
+    from viz import render
+
+    uploads = []
+    real = render.FrameRenderer.upload_hfield
+
+    def spy(self, hfield=None):
+        uploads.append(self.model.hfield_data.copy())
+        return real(self, hfield)
+
+    monkeypatch.setattr(render.FrameRenderer, "upload_hfield", spy)
+    pb = play("straight", model="multibody", size=(160, 120), fps=10, out=tmp_path, soil="sandy_loam",
+              duration=1.0, params={"passes": 2})
+    assert pb.frames == 21
+    assert len(uploads) == 2  # at the end of each pass (the second pass ends on the last frame)
+    assert uploads[0].min() < uploads[0].max()  # the drawn ground now has ruts in it
+    assert np.isfinite(uploads[0]).all()

@@ -7,6 +7,7 @@ terrain, soil) and raises `PlaybackOptionError` before anything is simulated.
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import re
@@ -21,6 +22,7 @@ from tqdm import tqdm
 from agro_mj import constants as C
 from agro_mj.compare import compare
 from agro_mj.result import Result
+from terrain.mujoco_hfield import write_hfield_data
 
 MODELS = ("multibody", "analytic", "both")
 MAX_SIZE = 4096
@@ -28,6 +30,8 @@ TERRAIN_NODES = 40_000
 """Default node budget of the height field drawn in the video (`viz.render.coarsen_heightfield`)."""
 TERRAIN_MARGIN = 15.0
 """The drawn height field is cropped to the trajectories' bounding box plus this margin [m]."""
+RUT_RESERVE = 0.3
+"""Room [m] below the lowest node of the drawn ground for ruts to deepen into."""
 
 
 class PlaybackOptionError(ValueError):
@@ -163,18 +167,36 @@ def _simulate(plan: Plan, plant: str, notes: list[str]) -> Result:
         return exc.result
 
 
+def _render_bounds(results: list[Result]) -> tuple[float, float, float, float]:
+    xy = np.concatenate([r.table[["x", "y"]].to_numpy() for r in results])
+    lo, hi = xy.min(axis=0) - TERRAIN_MARGIN, xy.max(axis=0) + TERRAIN_MARGIN
+    return lo[0], hi[0], lo[1], hi[1]
+
+
 def render_model(plan: Plan, results: list[Result], terrain_nodes: int = TERRAIN_NODES):
     """The MjModel the video is drawn on: the vehicle's scene with the run's terrain, its height
-    field cropped around the trajectories and coarsened to ``terrain_nodes`` nodes."""
+    field cropped around the trajectories and coarsened to ``terrain_nodes`` nodes (with room
+    below for the ruts when the lead run made some)."""
     from agro_mj.multibody import build_model
 
     from viz.render import coarsen_heightfield
 
     ground = plan.terrain
-    xy = np.concatenate([r.table[["x", "y"]].to_numpy() for r in results])
-    lo, hi = xy.min(axis=0) - TERRAIN_MARGIN, xy.max(axis=0) + TERRAIN_MARGIN
-    hf = coarsen_heightfield(ground.heightfield, terrain_nodes, (lo[0], hi[0], lo[1], hi[1]))
-    return build_model(plan.vehicle, replace(ground, heightfield=hf))
+    hf = coarsen_heightfield(ground.heightfield, terrain_nodes, _render_bounds(results))
+    reserve = RUT_RESERVE if results[0].ground_history else 0.0
+    return build_model(plan.vehicle, replace(ground, heightfield=hf), rut_reserve=reserve)
+
+
+def _rut_updates(plan: Plan, results: list[Result], terrain_nodes: int):
+    """(time [s], coarsened heightfield) after each of the lead run's ground updates."""
+    from viz.render import coarsen_heightfield
+
+    full = plan.terrain.heightfield.copy()
+    out = []
+    for g in results[0].ground_history:
+        full.heights[g.j0:g.j1, g.i0:g.i1] = g.heights
+        out.append((g.t, coarsen_heightfield(full, terrain_nodes, _render_bounds(results))))
+    return out
 
 
 def _cone_bases(plan: Plan, result: Result) -> np.ndarray | None:
@@ -232,16 +254,22 @@ def execute(plan: Plan, *, markers: bool = False, shadows: bool | None = None, t
     render_s = 0.0
     t0 = time.perf_counter()
     cones = _cone_bases(plan, lead)
+    ruts = _rut_updates(plan, results, terrain_nodes)
     with FrameRenderer(mj_model, *plan.size, camera=plan.camera, shadows=flat if shadows is None else shadows,
                        cones=cones) as fr:
         frames = result_frames(fr, lead, plan.fps, markers=markers)
-        bar = tqdm(total=len(frame_times(lead.t, plan.fps)), unit="frame", disable=not progress, leave=False,
+        times = frame_times(lead.t, plan.fps)
+        bar = tqdm(total=len(times), unit="frame", disable=not progress, leave=False,
                    desc=f"render {plan.camera} {plan.size[0]}x{plan.size[1]}")
 
         def timed():
             nonlocal render_s
-            while True:
+            for k in itertools.count():
                 t = time.perf_counter()
+                # ruts formed up to this frame: into the model's heightfield, then the GL context
+                while ruts and k < len(times) and times[k] >= ruts[0][0]:
+                    write_hfield_data(mj_model, C.FLOOR_GEOM, ruts.pop(0)[1])
+                    fr.upload_hfield(C.FLOOR_GEOM)
                 frame = next(frames, None)
                 render_s += time.perf_counter() - t
                 if frame is None:
