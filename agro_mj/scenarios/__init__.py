@@ -256,7 +256,7 @@ SCENARIOS: dict[str, ScenarioSpec] = {
     }, _slope_hold),
     "coast_down": ScenarioSpec("motors idle from an initial speed (rolling + compaction resistance)", {}, _coast_down),
     "furrows": ScenarioSpec("crossing crop ridges at an angle", {
-        "heading_deg": (30.0, "heading relative to the ridges' normal [deg]"),
+        "heading_deg": (0.0, "path heading in the world [deg]; the `furrows` preset's ridges cross +x at 30 deg"),
         **_FOLLOW,
     }, _furrows),
     "rest": ScenarioSpec("parked on flat ground with the brakes on (statics)", {}, _rest),
