@@ -172,20 +172,24 @@ def _locate(f, n):
 
 
 @numba.njit(cache=True)
+def _cell(H, meta, x, y):
+    """The four node heights of the cell holding world (x, y), the position (tx, ty) in it
+    and whether (x, y) lies inside the grid along x and y (clamped outside)."""
+    i, tx, inx = _locate((x - meta[0]) / meta[2], H.shape[1])
+    j, ty, iny = _locate((y - meta[1]) / meta[3], H.shape[0])
+    return H[j, i], H[j, i + 1], H[j + 1, i], H[j + 1, i + 1], tx, ty, inx, iny
+
+
+@numba.njit(cache=True)
 def hf_height_normal(H, meta, x, y):
     """Height [m] and unit normal (nx, ny, nz) at world (x, y) on MuJoCo's triangulation of
     the grid ``H[j, i]`` with ``meta = [x0, y0, dx, dy]``. Scalar, allocation-free; clamps
     outside the grid; NaN input gives NaN output."""
     if not (math.isfinite(x) and math.isfinite(y)):
         return math.nan, math.nan, math.nan, math.nan
+    h00, h10, h01, h11, tx, ty, inx, iny = _cell(H, meta, x, y)
     dx = meta[2]
     dy = meta[3]
-    i, tx, inx = _locate((x - meta[0]) / dx, H.shape[1])
-    j, ty, iny = _locate((y - meta[1]) / dy, H.shape[0])
-    h00 = H[j, i]
-    h10 = H[j, i + 1]
-    h01 = H[j + 1, i]
-    h11 = H[j + 1, i + 1]
     if tx >= ty:  # triangle (i,j) (i+1,j) (i+1,j+1)
         ax = h10 - h00
         ay = h11 - h10
@@ -204,14 +208,9 @@ def hf_height_normal_bilinear(H, meta, x, y):
     """As :func:`hf_height_normal` on the bilinear surface of each cell."""
     if not (math.isfinite(x) and math.isfinite(y)):
         return math.nan, math.nan, math.nan, math.nan
+    h00, h10, h01, h11, tx, ty, inx, iny = _cell(H, meta, x, y)
     dx = meta[2]
     dy = meta[3]
-    i, tx, inx = _locate((x - meta[0]) / dx, H.shape[1])
-    j, ty, iny = _locate((y - meta[1]) / dy, H.shape[0])
-    h00 = H[j, i]
-    h10 = H[j, i + 1]
-    h01 = H[j + 1, i]
-    h11 = H[j + 1, i + 1]
     ex0 = h10 - h00
     ex1 = h11 - h01
     h = h00 + tx * ex0 + ty * (h01 - h00) + tx * ty * (ex1 - ex0)

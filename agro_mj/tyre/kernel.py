@@ -367,6 +367,19 @@ def slip_state_step(P, u, v, vsx, vsy, vx, fz, gamma, pressure, dt):
 
 
 @_jit
+def _vertical_terms(P, deflection, omega, fx, fy, pressure):
+    """Shared terms of Eq. 20: rho (deflection + free-radius growth with speed) [m], the speed
+    and horizontal-force correction factor [-], and the pressure-scaled Fz0 [N]."""
+    r0 = P[I_UNLOADED_RADIUS]
+    x = omega * r0 * P[I_DRV_INV_LONGVL]
+    rho = deflection + r0 * (P[I_Q_RE0] - 1.0 + P[I_Q_V1] * x * x)
+    fxn = P[I_Q_FCX] * fx * P[I_DRV_INV_FNOMIN]
+    fyn = P[I_Q_FCY] * fy * P[I_DRV_INV_FNOMIN]
+    corr = 1.0 + P[I_Q_V2] * abs(x) - fxn * fxn - fyn * fyn
+    return rho, corr, (1.0 + P[I_PFZ1] * _dpi(P, pressure)) * P[I_FNOMIN]
+
+
+@_jit
 def mf_vertical_force(P, deflection, omega, fx, fy, gamma, pressure):
     """MF 6.1 vertical force [N] (book A3.3 / 2010 paper Eq. 20).
 
@@ -380,40 +393,28 @@ def mf_vertical_force(P, deflection, omega, fx, fy, gamma, pressure):
     0 for rho <= 0 and never negative. The camber deflection r_c (1 - cos gamma) and
     bottoming are not modelled.
     """
-    r0 = P[I_UNLOADED_RADIUS]
-    x = omega * r0 * P[I_DRV_INV_LONGVL]
-    rho = deflection + r0 * (P[I_Q_RE0] - 1.0 + P[I_Q_V1] * x * x)
+    rho, corr, scale = _vertical_terms(P, deflection, omega, fx, fy, pressure)
     if not (rho > 0.0):
         return 0.0
-    dpi = _dpi(P, pressure)
-    fxn = P[I_Q_FCX] * fx * P[I_DRV_INV_FNOMIN]
-    fyn = P[I_Q_FCY] * fy * P[I_DRV_INV_FNOMIN]
-    corr = 1.0 + P[I_Q_V2] * abs(x) - fxn * fxn - fyn * fyn
     xr = rho * P[I_DRV_INV_R0]
     fz = (corr * ((P[I_DRV_QFZ1] + P[I_Q_FZ3] * gamma * gamma) * xr + P[I_Q_FZ2] * xr * xr)
-          * (1.0 + P[I_PFZ1] * dpi) * P[I_FNOMIN])
+          * scale)
     return max(fz, 0.0)
 
 
 @_jit
 def mf_vertical_stiffness(P, deflection, omega, fx, fy, gamma, pressure):
     """dFz/d(deflection) [N/m] of ``mf_vertical_force`` at the same arguments (0 where Fz is 0)."""
-    r0 = P[I_UNLOADED_RADIUS]
-    x = omega * r0 * P[I_DRV_INV_LONGVL]
-    rho = deflection + r0 * (P[I_Q_RE0] - 1.0 + P[I_Q_V1] * x * x)
+    rho, corr, scale = _vertical_terms(P, deflection, omega, fx, fy, pressure)
     if not (rho > 0.0):
         return 0.0
-    dpi = _dpi(P, pressure)
-    fxn = P[I_Q_FCX] * fx * P[I_DRV_INV_FNOMIN]
-    fyn = P[I_Q_FCY] * fy * P[I_DRV_INV_FNOMIN]
-    corr = 1.0 + P[I_Q_V2] * abs(x) - fxn * fxn - fyn * fyn
     if corr <= 0.0:
         return 0.0
     xr = rho * P[I_DRV_INV_R0]
     q1 = P[I_DRV_QFZ1] + P[I_Q_FZ3] * gamma * gamma
     if q1 * xr + P[I_Q_FZ2] * xr * xr <= 0.0:
         return 0.0
-    return corr * (q1 + 2.0 * P[I_Q_FZ2] * xr) * P[I_DRV_INV_R0] * (1.0 + P[I_PFZ1] * dpi) * P[I_FNOMIN]
+    return corr * (q1 + 2.0 * P[I_Q_FZ2] * xr) * P[I_DRV_INV_R0] * scale
 
 
 @_jit
