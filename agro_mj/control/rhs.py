@@ -34,6 +34,7 @@ from agro_mj.control.adapter import (AL, CP_BF, CP_DMAX, CP_L, CP_LAG, CS_DELTA,
                                      N_SCRATCH, WHEELS, K, accelerations, ackermann, body_loads, quat_rate,
                                      quat_to_mat, quat_to_rpy, speed_targets, wheel_kinematics, wheel_torques,
                                      wheel_wrenches)
+from terrain.soil_laws import N_CAPACITY_MEMO
 
 _W = WHEELS
 STATES = (
@@ -145,7 +146,7 @@ def evaluate(x, u, trim, AP, cp, ground, tyres, environment, dx, y):
     cstate = np.zeros((4, K.N_STATE))
     diag = np.zeros((4, K.N_DIAG))
     soil_buf = np.zeros((4, ground[2].shape[1]))
-    contact = (cstate, diag, soil_buf)
+    contact = (cstate, diag, soil_buf, np.zeros((4, N_CAPACITY_MEMO)))
     scr = np.empty(N_SCRATCH)
     qd = np.empty(4)
     cs = np.zeros(N_CS)  # drive mode: the brake anchors are not read

@@ -19,7 +19,8 @@ The kernel reads three bundles, each packed once per plant:
   contact options ``opt`` (``OPT_*``: resistances, ruts, MF inflation pressure, the tyre's
   inflation plus carcass pressure on soil, the wheels' static loads);
 - the contact state (`pack_contact`): per wheel, the tyre's and soil's memory
-  (`agro_mj.physics.contact` ``ST_*``), its diagnostics (``D_*``) and the soil under it.
+  (`agro_mj.physics.contact` ``ST_*``), its diagnostics (``D_*``), the soil under it and the
+  memo of the bogging rule's soil capacity.
 
 and per-wheel rows ``W_*`` (world frame): the plant writes each wheel's centre, centre
 velocity, spin axis and angular velocity (body rates, steering rate, suspension kinematics;
@@ -53,7 +54,7 @@ from agro_mj.physics.contact import D_FZ, D_SINKAGE, N_DIAG, N_STATE, ST_ZMAX, w
 from terrain.heightfield import Heightfield, hf_height_normal
 from terrain.ruts import RutMap, imprint_k, rut_depth_k
 from terrain.soil import N_SOIL_PARAMS, S_RIGID
-from terrain.soil_laws import tyre_soil_load_k
+from terrain.soil_laws import N_CAPACITY_MEMO, tyre_soil_capacity_k
 from terrain.soilmap import SoilMap, soilmap_params
 
 # contact options ``opt``: resistances scale (0 switches them off), ruts on/off, MF inflation
@@ -101,8 +102,10 @@ def pack_tyres(tyre_packed: np.ndarray, radius: float, width: float, resistances
 
 
 def pack_contact(n_wheels: int = 4) -> tuple:
-    """A fresh contact-state bundle: (state ``ST_*``, diagnostics ``D_*``, soil under the wheel)."""
-    return (np.zeros((n_wheels, N_STATE)), np.zeros((n_wheels, N_DIAG)), np.zeros((n_wheels, N_SOIL_PARAMS)))
+    """A fresh contact-state bundle: (state ``ST_*``, diagnostics ``D_*``, soil under the wheel,
+    the memo of the bogging rule's soil capacity, `terrain.soil_laws.tyre_soil_capacity_k`)."""
+    return (np.zeros((n_wheels, N_STATE)), np.zeros((n_wheels, N_DIAG)), np.zeros((n_wheels, N_SOIL_PARAMS)),
+            np.zeros((n_wheels, N_CAPACITY_MEMO)))
 
 
 @njit(cache=True)
@@ -146,7 +149,7 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
     the wheels after it are not evaluated) and the bit mask of the bogged wheels."""
     H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid = ground
     P, r0, b, opt = tyres
-    cstate, diag, soil_buf = contact
+    cstate, diag, soil_buf, capacity_memo = contact
     bogged = 0
     for k in range(rows.shape[0]):
         row = rows[k]
@@ -169,8 +172,8 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
             if z > r0:
                 bogged |= 1 << k
             elif soil_buf[k, S_RIGID] < 0.5 and diag[k, D_FZ] > 0.0:
-                capacity = tyre_soil_load_k(soil_buf[k], r0, r0, b, zg, cstate[k, ST_ZMAX],
-                                            opt[OPT_TYRE_GROUND_PRESSURE])[0]
+                capacity = tyre_soil_capacity_k(soil_buf[k], r0, b, zg, cstate[k, ST_ZMAX],
+                                                opt[OPT_TYRE_GROUND_PRESSURE], capacity_memo[k])
                 if capacity < opt[OPT_LOAD0 + k] * normal[2]:
                     bogged |= 1 << k
             if opt[OPT_RUTS] > 0.0 and z > 0.0:

@@ -118,7 +118,7 @@ class TyreSoilPlant:
                                 tyre_pressure, self.ground_pressure, vehicle.static_wheel_loads,
                                 slip_point=slip_point)
         self.contact = pack_contact()
-        self.cstate, self.diag, self.soil_buf = self.contact
+        self.cstate, self.diag, self.soil_buf, _ = self.contact
         self.cp = pack_chassis(vehicle, self._rolling_radius, speed_control, torque_split)
         self.cs = new_chassis_state()
         self.cmd = np.zeros(N_CMD)

@@ -52,8 +52,8 @@ class AnalyticPlant(TyreSoilPlant):
         self.dynamics = (self.work, self.spin, np.zeros((10, 10)), np.zeros(10), np.zeros(4), np.zeros(6),
                          np.zeros(4))
         # the ODE form's scratch copies of the contact state and chassis controller state
-        cstate_scratch, diag_scratch, _ = pack_contact()
-        self.contact_scratch = (cstate_scratch, diag_scratch, self.soil_buf)
+        cstate_scratch, diag_scratch, _, _ = pack_contact()
+        self.contact_scratch = (cstate_scratch, diag_scratch, self.soil_buf, self.contact[3])
         self.cs_scratch = new_chassis_state()
         model = shared_model(vehicle)
         self._qpos = np.zeros(model.nq)
