@@ -21,8 +21,10 @@ def bench_play(quick: bool = False) -> dict:
 
     ``first_play_s`` / ``warm_play_s`` / ``first_play_over_warm`` (not in quick mode): the
     same ``agro-mj play dlc`` as a fresh command-line process whose numba cache is empty (a
-    fresh install: every kernel compiles), then again with the cache it wrote, wall times and
-    their ratio."""
+    fresh install that skipped ``agro-mj compile``: every kernel compiles), then again with the
+    cache it wrote, wall times and their ratio. ``compile_s``: ``agro-mj compile`` (the
+    README's install line) on another empty cache; ``installed_first_play_s`` /
+    ``installed_first_play_over_warm``: the first play after it, and its ratio to the warm one."""
     from viz.playback import play
 
     duration = 2.0 if quick else 10.0
@@ -45,4 +47,13 @@ def bench_play(quick: bool = False) -> dict:
             out["first_play_s"] = round(walls[0], 2)
             out["warm_play_s"] = round(walls[1], 2)
             out["first_play_over_warm"] = round(walls[0] / walls[1], 2)
+            env["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba-cache-installed")
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "agro_mj.cli", "compile", "--json"], env=env, check=True,
+                           capture_output=True)
+            out["compile_s"] = round(time.perf_counter() - t0, 2)
+            t0 = time.perf_counter()
+            subprocess.run(command, env=env, check=True, capture_output=True)
+            out["installed_first_play_s"] = round(time.perf_counter() - t0, 2)
+            out["installed_first_play_over_warm"] = round(out["installed_first_play_s"] / walls[1], 2)
     return out

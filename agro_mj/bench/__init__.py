@@ -21,8 +21,8 @@ Figures (all keys are pinned; see each benchmark's docstring for its definition)
 - `agro_mj.bench.sweep.bench_sweep`: ``sweep_runs_per_min_1``, ``sweep_runs_per_min_2``,
   ``sweep_speedup_2``;
 - registered by other packages with `register`: ``gym_steps_per_s`` ... (`agro_mj.gym`),
-  ``play_s_per_sim_s``, ``first_play_over_warm`` ... (`viz`, when imported: the ``agro-mj``
-  command line loads it).
+  ``play_s_per_sim_s``, ``first_play_over_warm``, ``installed_first_play_over_warm`` ... (`viz`,
+  when imported: the ``agro-mj`` command line loads it).
 """
 
 from __future__ import annotations

@@ -232,6 +232,24 @@ def bench(as_json, quick, only):
             click.echo(f"{key:<28} {value}")
 
 
+@main.command("compile")
+@json_option
+@click.option("--jobs", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Worker processes (default: min(2, CPUs)).")
+def compile_command(as_json, jobs):
+    """Compile every kernel the commands run into numba's disk cache (once, after installing)."""
+    import json
+
+    from agro_mj.precompile import precompile
+
+    summary = precompile(jobs=jobs, progress=not as_json)
+    if as_json:
+        click.echo(json.dumps(summary))
+    else:
+        click.echo(f"compiled {summary['kernels_compiled']} kernels in {summary['seconds']} s "
+                   f"({summary['runs']} warm-up runs on {summary['jobs']} workers)")
+
+
 # --------------------------------------------------------------------------- terrain
 
 

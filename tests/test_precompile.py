@@ -1,0 +1,51 @@
+"""``agro-mj compile`` leaves nothing for a later process to compile.
+
+Reference: numba's own compile events (``numba:compile``), counted in a fresh process that
+runs what a first ``play`` / ``compare`` / soft-soil ``run`` runs after the command."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from agro_mj.precompile import precompile, warm_up_runs
+
+_COUNT_COMPILES = """
+import json
+from numba.core import event
+import agro_mj
+from agro_mj.run.description import describe
+names = []
+class Count(event.Listener):
+    def on_start(self, ev):
+        pass
+    def on_end(self, ev):
+        names.append(ev.data["dispatcher"].py_func.__qualname__)
+with event.install_listener("numba:compile", Count()):
+    for model in ("multibody", "analytic"):
+        agro_mj.simulate(describe("dlc", model=model, duration=0.3))
+        agro_mj.simulate(describe("straight", model=model, soil="sandy_loam", ruts=True, duration=0.1))
+        agro_mj.simulate(describe("slope_hold", model=model, duration=0.1))
+    from agro_mj.control.linearization import linearize
+    from agro_mj.vehicle import load
+    linearize(load("hunter_se_paper"), speed=2.0)
+print(json.dumps(names))
+"""
+
+
+def test_compile_command_then_a_fresh_process_compiles_nothing():
+    out = subprocess.run([sys.executable, "-m", "agro_mj.cli", "compile", "--json"], capture_output=True, text=True,
+                         check=True)
+    summary = json.loads(out.stdout)
+    assert summary["runs"] == sum(len(g) for g in warm_up_runs()) and summary["kernels_compiled"] >= 0
+    child = subprocess.run([sys.executable, "-c", _COUNT_COMPILES], capture_output=True, text=True, check=True)
+    assert json.loads(child.stdout.strip().splitlines()[-1]) == []
+
+
+def test_compile_refuses_a_bad_job_count():
+    with pytest.raises(ValueError, match="jobs = 0"):
+        precompile(jobs=0)
+    out = subprocess.run([sys.executable, "-m", "agro_mj.cli", "compile", "--jobs", "0"], capture_output=True,
+                         text=True)
+    assert out.returncode == 2 and "--jobs" in out.stderr
