@@ -10,6 +10,7 @@ from agro_mj.physics import contact as K
 from agro_mj.physics.drivetrain import CP_BF, CP_L, ackermann, speed_targets, steering_actuator, wheel_torques
 from agro_mj.physics.rotations import quat_to_rpy
 from agro_mj.plants import multibody  # noqa: F401  (links libmujoco's symbols for mj_step)
+from agro_mj.tyre.kernel import mf_forces, slip_state_step
 from terrain.heightfield import hf_height_normal
 
 _mj_step = types.ExternalFunction("mj_step", types.void(types.intp, types.intp))
@@ -34,6 +35,36 @@ def contact_loop(P, soil, r0, b, p_tyre, n):
                             1e-3,
                             state[k], force, torque, diag[k])
             acc += force[2]
+    return acc
+
+
+@njit(cache=True)
+def mf_forces_loop(P, n):
+    """n Magic Formula evaluations of a wheel at 1.5 kN, 2 % slip, 0.6° slip angle, 0.3°
+    camber, 2 m/s, turning at 0.05 rad/s (`agro_mj.tyre.kernel.mf_forces`); returns a checksum."""
+    acc = 0.0
+    for i in range(n):
+        f = mf_forces(P, 1500.0 + (i & 7), 0.02, 0.01, 0.005, 2.0, 0.0, 0.05, 14.0)
+        acc += f[0] + f[1] + f[2] + f[3] + f[4]
+    return acc
+
+
+@njit(cache=True)
+def slip_state_loop(P, n):
+    """n transient-slip steps of the same wheel (`agro_mj.tyre.kernel.slip_state_step`)."""
+    acc = 0.0
+    for i in range(n):
+        f = slip_state_step(P, 0.001, 0.0005, -0.04, 0.02, 2.0, 1500.0 + (i & 7), 0.005, 0.0, 1e-3)
+        acc += f[0] + f[1] + f[2] + f[3]
+    return acc
+
+
+@njit(cache=True)
+def atan_loop(xs, n):
+    """n independent ``math.atan`` calls (libm; the unit of the Magic Formula's cost)."""
+    acc = 0.0
+    for i in range(n):
+        acc += math.atan(xs[i & 1023])
     return acc
 
 

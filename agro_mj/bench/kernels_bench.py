@@ -9,11 +9,16 @@ from agro_mj.bench.timing import best, interleaved
 
 
 def bench_kernels(quick: bool = False) -> dict:
-    """``contact_4wheel_us``: one tyre-soil evaluation of four wheels on sandy loam (compiled
-    loop, `agro_mj.bench.kernels.contact_loop`); ``terrain_query_ns``: one height-and-normal
-    query of a heightfield (`terrain.heightfield.hf_height_normal`, compiled loop) on a
-    601 x 2401 random field along a wheel's path (local access, as in a run)."""
-    from agro_mj.bench.kernels import contact_loop, terrain_queries
+    """``contact_4wheel_us`` / ``contact_4wheel_hard_us``: one tyre-soil evaluation of four
+    wheels on sandy loam / hard ground (compiled loop, `agro_mj.bench.kernels.contact_loop`);
+    ``terrain_query_ns``: one height-and-normal query of a heightfield
+    (`terrain.heightfield.hf_height_normal`, compiled loop) on a 601 x 2401 random field along
+    a wheel's path (local access, as in a run). What one wheel's tyre costs [ns]:
+    ``mf_forces_ns`` (Magic Formula 6.1 with turn slip, as runs use it),
+    ``mf_forces_no_turn_slip_ns``, ``slip_state_ns`` (the transient slips), and
+    ``atan_ns``, one libm ``atan`` (the unit: the Magic Formula calls some 50 such functions
+    per wheel)."""
+    from agro_mj.bench.kernels import atan_loop, contact_loop, mf_forces_loop, slip_state_loop, terrain_queries
     from agro_mj.tyre import MagicFormula
     from agro_mj.vehicle import load
     from terrain.heightfield import Heightfield
@@ -26,10 +31,25 @@ def bench_kernels(quick: bool = False) -> dict:
     hf = Heightfield(np.random.default_rng(1).standard_normal((601, 2401)), (0.05, 0.05), (-10.0, -15.0))
     xs = np.linspace(0.0, 50.0, n_query)
     ys = 0.3 + 0.2 * np.sin(xs)
+    hard = get_soil("hard").packed
+    plain = tyre.with_turn_slip(False).packed
+    run_tyre = tyre.with_turn_slip(True).packed
+    angles = np.random.default_rng(2).standard_normal(1024)
     times = interleaved({
         "contact": lambda: contact_loop(tyre.packed, soil, v.wheel_radius, v.wheel_width, tyre.ground_pressure(),
                                         n_contact),
+        "contact_hard": lambda: contact_loop(tyre.packed, hard, v.wheel_radius, v.wheel_width,
+                                             tyre.ground_pressure(), n_contact),
         "query": lambda: terrain_queries(hf.heights, hf.meta, xs, ys),
+        "mf": lambda: mf_forces_loop(run_tyre, n_contact),
+        "mf_plain": lambda: mf_forces_loop(plain, n_contact),
+        "slip": lambda: slip_state_loop(run_tyre, n_contact),
+        "atan": lambda: atan_loop(angles, n_query),
     }, rounds)
     return {"contact_4wheel_us": round(best(times, "contact") / n_contact * 1e6, 3),
-            "terrain_query_ns": round(best(times, "query") / n_query * 1e9, 2)}
+            "contact_4wheel_hard_us": round(best(times, "contact_hard") / n_contact * 1e6, 3),
+            "terrain_query_ns": round(best(times, "query") / n_query * 1e9, 2),
+            "mf_forces_ns": round(best(times, "mf") / n_contact * 1e9, 1),
+            "mf_forces_no_turn_slip_ns": round(best(times, "mf_plain") / n_contact * 1e9, 1),
+            "slip_state_ns": round(best(times, "slip") / n_contact * 1e9, 1),
+            "atan_ns": round(best(times, "atan") / n_query * 1e9, 2)}
