@@ -2,7 +2,7 @@
 
 numba compiles a kernel the first time a process calls it and keeps the machine code on disk
 (``cache=True``: in ``__pycache__`` next to the source, or under ``NUMBA_CACHE_DIR``), where
-every later process finds it. A fresh install therefore pays about 40 s of compilation in its
+every later process finds it. A fresh install therefore pays about 45 s of compilation in its
 first run (2-core machine; `agro_mj.bench` ``first_play_s``). This command pays it at
 install time instead (the README's install line runs it), in parallel worker processes, so
 the first ``play`` or ``run`` loads the cache like any later one
@@ -10,10 +10,10 @@ the first ``play`` or ``run`` loads the cache like any later one
 
 It runs every scenario for a few physics steps on both plants, and the variants that reach
 the other compiled signatures: soft soil with ruts (the rut sync), a soil map, the analytic
-plant's ODE integrators, and the linearisation of ``agro-mj modes``. Which kernels it
-reaches is checked by a test (a process after it compiles nothing). The cache is numba's
-own: a changed source file or a new numba version invalidates it, and the next run (or
-``agro-mj compile``) compiles again.
+plant's ODE integrators, the linearisation of ``agro-mj modes`` and a few steps of the
+Gymnasium environment. Which kernels it reaches is checked by a test (a process after it
+compiles nothing). The cache is numba's own: a changed source file or a new numba version
+invalidates it, and the next run (or ``agro-mj compile``) compiles again.
 """
 
 from __future__ import annotations
@@ -29,7 +29,8 @@ WARM_UP_DURATION = 0.02
 
 def warm_up_runs() -> list[list[dict]]:
     """The warm-up runs as keyword arguments of `agro_mj.run.description.describe` (and one
-    linearisation, ``{"linearize": kwargs}`` of `agro_mj.control.linearization.linearize`), in two
+    linearisation, ``{"linearize": kwargs}`` of `agro_mj.control.linearization.linearize`, and
+    ``{"gym": kwargs}``, a few steps of `agro_mj.gym.path_follow.PathFollowEnv`), in two
     groups that share few kernels (multibody, analytic), so two workers rarely compile the
     same kernel at once."""
     from agro_mj import scenarios
@@ -43,6 +44,7 @@ def warm_up_runs() -> list[list[dict]]:
         runs += [{"scenario": "dlc", "model": model, **e} for e in extra]
         groups.append(runs)
     groups[1].append({"linearize": {"speed": 3.0}})  # agro-mj modes: the analytic plant's linearisation
+    groups[1].append({"gym": {"model": "analytic"}})  # agro_mj/PathFollow-v0: reset and a few steps
     return groups
 
 
@@ -72,6 +74,14 @@ def _compile_group(runs: list[dict]) -> tuple[int, float]:
                 from agro_mj.vehicle import load
 
                 linearize(load(C.DEFAULT_VEHICLE), **kwargs["linearize"])
+                continue
+            if "gym" in kwargs:
+                from agro_mj.gym.path_follow import PathFollowEnv
+
+                env = PathFollowEnv(**kwargs["gym"])
+                env.reset(seed=0)
+                for _ in range(3):
+                    env.step(env.action_space.sample())
                 continue
             agro_mj.simulate(describe(kwargs.pop("scenario"), duration=WARM_UP_DURATION, **kwargs))
     return len(compiled), time.perf_counter() - t0

@@ -30,6 +30,10 @@ with event.install_listener("numba:compile", Count()):
     from agro_mj.control.linearization import linearize
     from agro_mj.vehicle import load
     linearize(load("hunter_se_paper"), speed=2.0)
+    from agro_mj.gym.path_follow import PathFollowEnv
+    env = PathFollowEnv(model="multibody")
+    env.reset(seed=1)
+    env.step(env.action_space.sample())
 print(json.dumps(names))
 """
 
