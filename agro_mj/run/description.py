@@ -285,7 +285,7 @@ def _resolve_turn_slip(v: Vehicle, value: str) -> bool:
     from agro_mj.tyre import MagicFormula
     from agro_mj.tyre.magic_formula import turn_slip_problem
 
-    tyre = MagicFormula.from_tir(v.tyre_path)
+    tyre = MagicFormula.shared(v.tyre_path)
     if value == "auto":
         return tyre.turn_slip
     if value == "on" and not tyre.turn_slip:
