@@ -29,5 +29,15 @@ SENSOR_QUAT = "imu_quat"
 
 CAMERAS = ("chase", "side", "top", "wheel_fl")
 
+# the choices of the plants' options, here so that the command line reads them without
+# importing the plants: the chassis' speed control and torque split
+# (`agro_mj.physics.drivetrain`), the analytic plant's integrators and effects
+# (`agro_mj.plants.analytic`), the comparison's steering modes (`agro_mj.run.compare`)
+SPEED_CONTROLS = ("vehicle", "wheel")
+TORQUE_SPLITS = ("equal", "load")
+ANALYTIC_INTEGRATORS = ("fixed", "rk45", "lsoda")
+ANALYTIC_EFFECTS = ("unsprung_inertia", "wheel_gyro", "steer_servo", "chassis_contact")
+STEER_MODES = ("closed", "replay")
+
 DEFAULT_VEHICLE = "hunter_se_paper"
 GRAVITY = 9.81

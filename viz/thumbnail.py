@@ -5,16 +5,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import mujoco
-from PIL import Image
-
-from agro_mj.vehicle.generate import register_thumbnail_renderer
-from viz.render import require_egl
+from agro_mj.vehicle.thumbnails import register_thumbnail_renderer
 
 
 def render_thumbnail(scene_path: Path, camera: dict, path: Path, width: int = 480, height: int = 360) -> Path:
     """Render ``scene_path`` at its ``home`` keyframe from a free camera (``lookat``,
     ``distance``, ``azimuth``, ``elevation``) into the PNG ``path``."""
+    import mujoco
+    from PIL import Image
+
+    from viz.render import require_egl
+
     require_egl()
     model = mujoco.MjModel.from_xml_path(str(scene_path))
     data = mujoco.MjData(model)

@@ -17,7 +17,7 @@ import click
 from agro_mj import constants as C
 from agro_mj.cli.catalog import echo_json, json_option, print_terrains, vehicle_json
 from agro_mj.cli.options import refuse, result_path, run_arguments, scenario_options
-from agro_mj.physics.drivetrain import SPEED_CONTROLS, TORQUE_SPLITS
+from agro_mj.constants import SPEED_CONTROLS, TORQUE_SPLITS
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

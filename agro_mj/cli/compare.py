@@ -13,8 +13,9 @@ import click
 
 from agro_mj.cli.catalog import echo_json
 from agro_mj.cli.options import figure_writer, refuse, run_arguments, scenario_options
-from agro_mj.plants.analytic import EFFECTS, INTEGRATORS
-from agro_mj.run.compare import STEER_MODES
+from agro_mj.constants import ANALYTIC_EFFECTS as EFFECTS
+from agro_mj.constants import ANALYTIC_INTEGRATORS as INTEGRATORS
+from agro_mj.constants import STEER_MODES
 
 
 @click.command("compare")

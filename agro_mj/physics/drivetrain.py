@@ -38,13 +38,12 @@ import math
 import numpy as np
 from numba import njit
 
+from agro_mj.constants import SPEED_CONTROLS, TORQUE_SPLITS
 from agro_mj.vehicle import Vehicle
 
 BRAKE_STIFFNESS = 2000.0  # wheel-angle hold [N m/rad]
 BRAKE_DAMPING = 30.0  # [N m s/rad]
 
-SPEED_CONTROLS = ("vehicle", "wheel")
-TORQUE_SPLITS = ("equal", "load")
 TC_SLIP = 0.3
 """Traction control of the vehicle loop: a driven wheel whose ground speed (Omega R / g_k)
 exceeds the least spun-up driven wheel's by this share of it, plus `TC_MARGIN` [m/s], slips

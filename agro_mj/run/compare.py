@@ -23,12 +23,12 @@ import numpy as np
 import pandas as pd
 
 from agro_mj import constants as C
+from agro_mj.constants import STEER_MODES
 from agro_mj.run import metrics
 from agro_mj.driver import Replay
 from agro_mj.run.description import RunDescription, describe
 from agro_mj.run.result import Result
 
-STEER_MODES = ("closed", "replay")
 
 # name -> (function of a result table, unit)
 SIGNALS: dict[str, tuple] = {

@@ -25,6 +25,7 @@ from agro_mj.vehicle.design import Design, design
 from agro_mj.vehicle.documents import readme, vehicle_toml
 from agro_mj.vehicle.mjcf_writer import MESH_DIR, robot_xml, scene_xml
 from agro_mj.vehicle.params import read_params
+from agro_mj.vehicle.thumbnails import THUMBNAIL_RENDERER, register_thumbnail_renderer  # noqa: F401  (its old home)
 
 THUMBNAIL = "thumbnail.png"
 PARAMS = "params.toml"
@@ -86,22 +87,13 @@ def _copy(src: Path, dst: Path) -> None:
         shutil.copyfile(src, dst)
 
 
-_THUMBNAIL_RENDERER: list = []
-
-
-def register_thumbnail_renderer(render) -> None:
-    """Install ``render(scene_path, camera, png_path) -> png_path`` (the ``viz`` layer installs
-    MuJoCo's off-screen renderer when it is imported, so this layer never imports ``viz``)."""
-    _THUMBNAIL_RENDERER[:] = [render]
-
-
 def _thumbnail(vehicle: Vehicle, d: Design, path: Path) -> Path:
     from agro_mj.vehicle.mjcf_writer import thumbnail_camera
 
-    if not _THUMBNAIL_RENDERER:
+    if not THUMBNAIL_RENDERER:
         raise VehicleError(f"cannot render {path}: no renderer installed (import viz first, or pass thumbnail=False / "
                            "--no-thumbnail)")
     try:
-        return _THUMBNAIL_RENDERER[0](vehicle.scene_path, thumbnail_camera(d), path)
+        return THUMBNAIL_RENDERER[0](vehicle.scene_path, thumbnail_camera(d), path)
     except Exception as exc:  # no GL context: say how to get one
         raise VehicleError(f"cannot render {path}: {exc} (set MUJOCO_GL=egl, or pass --no-thumbnail)") from exc

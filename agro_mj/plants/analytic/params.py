@@ -14,7 +14,7 @@ from agro_mj.plants.layout import (A_CAM0, A_CAMS, A_CAMT, A_CB_C, A_CB_K, A_CB_
 from agro_mj.plants.mujoco_model import shared_model
 from agro_mj.vehicle import Vehicle, body_inertia_tensor_principal
 
-EFFECTS = ("unsprung_inertia", "wheel_gyro", "steer_servo", "chassis_contact")
+EFFECTS = C.ANALYTIC_EFFECTS
 DEFAULT_EFFECTS = ("unsprung_inertia", "wheel_gyro")
 """On by default: they are the rigid-body inertia terms of the same 14 DOF (the paper's print
 omits them; "physics done right"). ``effects=()`` gives the paper's model as printed."""

@@ -21,7 +21,7 @@ from agro_mj.plants.layout import (BAD_SOLVER, BAD_STATE, BAD_WHEEL, CMD_MODE, C
                                    N_X, ODE_STATE_NAMES, OK, ST_BOGGED, ST_CODE, ST_WHEEL, STATE_NAMES, X_DEL,
                                    X_DELD, X_OM, X_P, X_PHI, X_Q, X_S, X_V, Y_INT, state_columns)
 
-INTEGRATORS = ("fixed", "rk45", "lsoda")
+INTEGRATORS = C.ANALYTIC_INTEGRATORS
 ODE_RTOL = 1e-6
 ODE_ATOL = 1e-8
 
