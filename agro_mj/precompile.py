@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from queue import Empty
 
 WARM_UP_DURATION = 0.02
 """Simulated seconds of each warm-up run [s]: two output rows, enough to call every kernel."""
@@ -48,15 +49,41 @@ def warm_up_runs() -> list[list[dict]]:
     return groups
 
 
-def _compile_group(runs: list[dict]) -> tuple[int, float]:
-    """Run ``runs`` in this (worker) process; returns (kernels compiled, seconds)."""
-    from numba.core import event
-
+def _warm_up(kwargs: dict) -> None:
+    """One warm-up entry of `warm_up_runs` in this process."""
     import agro_mj
     from agro_mj import constants as C
     from agro_mj.run.description import describe
 
-    compiled = []
+    kwargs = dict(kwargs)
+    if "linearize" in kwargs:
+        from agro_mj.control.linearization import linearize
+        from agro_mj.vehicle import load
+
+        linearize(load(C.DEFAULT_VEHICLE), **kwargs["linearize"])
+    elif "gym" in kwargs:
+        from agro_mj.gym.path_follow import PathFollowEnv
+
+        env = PathFollowEnv(**kwargs["gym"])
+        env.reset(seed=0)
+        for _ in range(3):
+            env.step(env.action_space.sample())
+    else:
+        agro_mj.simulate(describe(kwargs.pop("scenario"), duration=WARM_UP_DURATION, **kwargs))
+
+
+def _label(kwargs: dict) -> str:
+    """A warm-up entry as a person reads it (``dlc multibody soil=sandy_loam``)."""
+    return " ".join(f"{k}={v}" if k not in ("scenario", "model") else str(v) for k, v in kwargs.items())
+
+
+def _compile_group(runs: list[dict], done=None) -> tuple[int, list[str]]:
+    """Run ``runs`` in this (worker) process, putting one item on the queue ``done`` after
+    each; returns (kernels compiled, the failed entries with their errors). A failure does
+    not stop the others: what they compile is cached all the same."""
+    from numba.core import event
+
+    compiled, failed = [], []
 
     class _Count(event.Listener):
         def on_start(self, ev):
@@ -65,48 +92,55 @@ def _compile_group(runs: list[dict]) -> tuple[int, float]:
         def on_end(self, ev):
             compiled.append(ev.data["dispatcher"])
 
-    t0 = time.perf_counter()
     with event.install_listener("numba:compile", _Count()):
         for kwargs in runs:
-            kwargs = dict(kwargs)
-            if "linearize" in kwargs:
-                from agro_mj.control.linearization import linearize
-                from agro_mj.vehicle import load
-
-                linearize(load(C.DEFAULT_VEHICLE), **kwargs["linearize"])
-                continue
-            if "gym" in kwargs:
-                from agro_mj.gym.path_follow import PathFollowEnv
-
-                env = PathFollowEnv(**kwargs["gym"])
-                env.reset(seed=0)
-                for _ in range(3):
-                    env.step(env.action_space.sample())
-                continue
-            agro_mj.simulate(describe(kwargs.pop("scenario"), duration=WARM_UP_DURATION, **kwargs))
-    return len(compiled), time.perf_counter() - t0
+            try:
+                _warm_up(kwargs)
+            except Exception as exc:  # reported by precompile, with the entry that failed
+                failed.append(f"{_label(kwargs)}: {type(exc).__name__}: {exc}")
+            if done is not None:
+                done.put(1)
+    return len(compiled), failed
 
 
 def precompile(jobs: int | None = None, progress: bool = True) -> dict:
     """Compile the kernels into numba's disk cache in ``jobs`` worker processes (default
-    min(2, CPUs)); returns ``{"jobs", "runs", "kernels_compiled", "seconds"}`` (kernels
-    compiled: 0 when the cache was already complete)."""
-    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
+    min(2, CPUs); at most two are used, one per group of `warm_up_runs`); returns ``{"jobs",
+    "runs", "kernels_compiled", "seconds", "failed"}`` (kernels compiled: 0 when the cache
+    was already complete; failed: the warm-up entries that raised, with their errors)."""
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ValueError(f"jobs = {jobs!r}: must be an integer >= 1")
     jobs = jobs or min(2, os.cpu_count() or 1)
     groups = warm_up_runs()
     if jobs == 1:
         groups = [[run for group in groups for run in group]]
+    total = sum(len(g) for g in groups)
     t0 = time.perf_counter()
-    kernels = 0
-    with ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(_compile_group, group) for group in groups]
-        done = as_completed(futures)
+    kernels, failed = 0, []
+    context = get_context("spawn")
+    with context.Manager() as manager, ProcessPoolExecutor(max_workers=len(groups), mp_context=context) as pool:
+        queue = manager.Queue()
+        futures = [pool.submit(_compile_group, group, queue) for group in groups]
+        bar = None
         if progress:
             from tqdm import tqdm
 
-            done = tqdm(done, total=len(futures), desc="compile", unit="group")
-        for future in done:
-            kernels += future.result()[0]
-    return {"jobs": jobs, "runs": sum(len(g) for g in groups), "kernels_compiled": kernels,
-            "seconds": round(time.perf_counter() - t0, 2)}
+            bar = tqdm(total=total, desc="compile", unit="run")
+        finished = 0
+        while finished < total and not all(f.done() for f in futures):
+            try:
+                queue.get(timeout=0.5)
+            except Empty:
+                continue
+            finished += 1
+            if bar is not None:
+                bar.update(1)
+        if bar is not None:
+            bar.update(total - finished)
+            bar.close()
+        for future in futures:
+            count, errors = future.result()
+            kernels += count
+            failed += errors
+    return {"jobs": jobs, "runs": total, "kernels_compiled": kernels, "seconds": round(time.perf_counter() - t0, 2),
+            "failed": failed}

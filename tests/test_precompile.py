@@ -43,6 +43,7 @@ def test_compile_command_then_a_fresh_process_compiles_nothing():
                          check=True)
     summary = json.loads(out.stdout)
     assert summary["runs"] == sum(len(g) for g in warm_up_runs()) and summary["kernels_compiled"] >= 0
+    assert summary["failed"] == []
     child = subprocess.run([sys.executable, "-c", _COUNT_COMPILES], capture_output=True, text=True, check=True)
     assert json.loads(child.stdout.strip().splitlines()[-1]) == []
 
@@ -53,3 +54,23 @@ def test_compile_refuses_a_bad_job_count():
     out = subprocess.run([sys.executable, "-m", "agro_mj.cli", "compile", "--jobs", "0"], capture_output=True,
                          text=True)
     assert out.returncode == 2 and "--jobs" in out.stderr
+
+
+def test_a_failing_warm_up_run_is_reported_and_the_others_still_run():
+    from agro_mj.precompile import _compile_group
+
+    kernels, failed = _compile_group([{"scenario": "no_such_scenario", "model": "multibody"},
+                                      {"scenario": "rest", "model": "analytic"}])
+    assert len(failed) == 1 and failed[0].startswith("no_such_scenario multibody: ") and kernels >= 0
+
+
+def test_compile_command_exits_non_zero_naming_the_failed_runs(monkeypatch):
+    from click.testing import CliRunner
+
+    import agro_mj.precompile as pc
+    from agro_mj.cli import main
+
+    monkeypatch.setattr(pc, "precompile", lambda jobs, progress: {
+        "jobs": 2, "runs": 26, "kernels_compiled": 3, "seconds": 1.0, "failed": ["dlc analytic: RuntimeError: x"]})
+    res = CliRunner().invoke(main, ["compile"])
+    assert res.exit_code == 1 and "dlc analytic: RuntimeError: x" in res.output and "1 of 26" in res.output

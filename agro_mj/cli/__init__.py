@@ -248,6 +248,11 @@ def compile_command(as_json, jobs):
     else:
         click.echo(f"compiled {summary['kernels_compiled']} kernels in {summary['seconds']} s "
                    f"({summary['runs']} warm-up runs on {summary['jobs']} workers)")
+    if summary["failed"]:
+        for line in summary["failed"]:
+            click.echo(f"failed: {line}", err=True)
+        raise click.ClickException(f"{len(summary['failed'])} of {summary['runs']} warm-up runs failed; the kernels "
+                                   "they reach compile on first use instead")
 
 
 # --------------------------------------------------------------------------- terrain
