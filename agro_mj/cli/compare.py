@@ -13,9 +13,7 @@ import click
 
 from agro_mj.cli.catalog import echo_json
 from agro_mj.cli.options import figure_writer, refuse, run_arguments, scenario_options
-from agro_mj.constants import ANALYTIC_EFFECTS as EFFECTS
-from agro_mj.constants import ANALYTIC_INTEGRATORS as INTEGRATORS
-from agro_mj.constants import STEER_MODES
+from agro_mj.constants import ANALYTIC_EFFECTS, ANALYTIC_INTEGRATORS, STEER_MODES
 
 
 @click.command("compare")
@@ -29,10 +27,10 @@ from agro_mj.constants import STEER_MODES
 @click.option("--steer", type=click.Choice(STEER_MODES), default="closed", show_default=True,
               help="closed: each plant under its own driver; replay: the analytic plant gets the "
                    "multibody run's commands.")
-@click.option("--effect", "effects", multiple=True, type=click.Choice(EFFECTS),
+@click.option("--effect", "effects", multiple=True, type=click.Choice(ANALYTIC_EFFECTS),
               help="Add an effect the paper's model lacks to the analytic plant (repeatable).")
 @click.option("--no-camber", is_flag=True, help="Analytic plant without Eq. 23's camber (the MJCF has none).")
-@click.option("--integrator", type=click.Choice(INTEGRATORS), default="fixed", show_default=True,
+@click.option("--integrator", type=click.Choice(ANALYTIC_INTEGRATORS), default="fixed", show_default=True,
               help="Analytic plant's integrator.")
 @scenario_options
 @click.option("--allow-events", is_flag=True, help="Exit 0 even when a terminal event (rolled_over ...) happened.")

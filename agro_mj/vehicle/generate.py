@@ -25,7 +25,7 @@ from agro_mj.vehicle.design import Design, design
 from agro_mj.vehicle.documents import readme, vehicle_toml
 from agro_mj.vehicle.mjcf_writer import MESH_DIR, robot_xml, scene_xml
 from agro_mj.vehicle.params import read_params
-from agro_mj.vehicle.thumbnails import THUMBNAIL_RENDERER, register_thumbnail_renderer  # noqa: F401  (its old home)
+from agro_mj.vehicle.thumbnails import THUMBNAIL_RENDERER
 
 THUMBNAIL = "thumbnail.png"
 PARAMS = "params.toml"

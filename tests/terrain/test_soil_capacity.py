@@ -41,3 +41,18 @@ def test_capacity_memo_follows_a_change_of_soil():
     a, want_a = _both(loam, 0.2, 0.1, 0.0, 0.0, 1.5e5, memo)
     c, want_c = _both(clay, 0.2, 0.1, 0.0, 0.0, 1.5e5, memo)
     assert a == want_a and c == want_c and a != c
+
+
+def test_the_memo_is_what_is_returned_while_the_memory_reads_no_branch_of_the_law():
+    """A planted value in the memo comes back where the law does not read z_max (so the memo
+    is used, not recomputed), and the law's own value where it does (z_max beyond r0)."""
+    from terrain.soil_laws import M_LOAD
+
+    memo = np.zeros(N_CAPACITY_MEMO)
+    P = SOILS["sandy_loam"].packed
+    got, want = _both(P, 0.2, 0.1, 0.0, 0.0, 1.5e5, memo)
+    assert got == want
+    memo[M_LOAD] = -1.0  # planted
+    assert _both(P, 0.2, 0.1, 0.0, 0.0, 1.5e5, memo)[0] == -1.0
+    beyond, law = _both(P, 0.2, 0.1, 0.0, 0.25, 1.5e5, memo)
+    assert beyond == law and beyond != -1.0
