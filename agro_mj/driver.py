@@ -21,17 +21,14 @@ once per output row (the slower path; see `agro_mj.run.loop`). `PurePursuit` com
 its ``speed_profile`` is a `SpeedProfile` (the scenarios' are); another callable profile
 takes the Python path.
 
-Bundle: ``(params, table, arc, profile, state)``: ``params`` (``DP_*``: the kind ``DRIVER_*``
-and the scalar parameters), ``table`` (pure pursuit: the path's points x, y; schedule: t,
-speed, steer; replay: t, speed, steer, mode), ``arc`` (pure pursuit: the path's arc length),
-``profile`` (pure pursuit's speed profile: t, v) and ``state`` (``DS_*``: the driver's
-memory, changed in place as it runs).
+Bundle: `PackedDriver` (``params``, ``table``, ``arc``, ``profile``, ``state``).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -132,6 +129,21 @@ class SpeedProfile:
         return _interp(self.table, 0, 1, t)
 
 
+class PackedDriver(NamedTuple):
+    """A built-in driver's bundle, as `drive` reads it."""
+
+    params: np.ndarray
+    """``DP_*``: the kind ``DRIVER_*`` and the scalar parameters."""
+    table: np.ndarray
+    """Pure pursuit: the path's points x, y; schedule: t, speed, steer; replay: t, speed, steer, mode."""
+    arc: np.ndarray
+    """Pure pursuit: the path's arc length [m]."""
+    profile: np.ndarray
+    """Pure pursuit's speed profile: t [s], v [m/s]."""
+    state: np.ndarray
+    """``DS_*``: the driver's memory, changed in place as it runs."""
+
+
 @njit(cache=True)
 def nearest_on_path(p, arc, x, y, hint):
     """(segment index, arc length [m]) of the point of polyline ``p`` (n, 2) [m], arc lengths
@@ -225,10 +237,10 @@ def _pure_pursuit(params, path, arc, profile, state, t, x, y, yaw, v):
 def drive(driver, t, x, y, yaw, v):
     """(speed [m/s], steer [rad], mode MODE_*) of a packed driver (module docstring) at time t
     [s], rear-axle centre (x, y) [m], yaw [rad] and forward speed v [m/s]."""
-    params, table, arc, profile, state = driver
+    params, table = driver.params, driver.table
     kind = int(params[DP_KIND])
     if kind == DRIVER_PURE_PURSUIT:
-        speed, steer = _pure_pursuit(params, table, arc, profile, state, t, x, y, yaw, v)
+        speed, steer = _pure_pursuit(params, table, driver.arc, driver.profile, driver.state, t, x, y, yaw, v)
         return speed, steer, MODE_DRIVE
     if kind == DRIVER_SCHEDULE:
         brake = t >= params[DP_BRAKE_FROM]
@@ -254,7 +266,7 @@ class CompiledDriver:
     """What the built-in drivers share: ``packed()`` (the bundle `drive` reads, with the
     driver's own state array) and ``__call__`` through the same kernel."""
 
-    def packed(self) -> tuple | None:
+    def packed(self) -> PackedDriver | None:
         raise NotImplementedError
 
     def __call__(self, obs: DriverInput) -> Command:
@@ -314,18 +326,18 @@ class PurePursuit(CompiledDriver):
             DP_LD_GAIN: self.lookahead_gain, DP_SPEED_LOOP: float(self.speed_loop is not None), DP_KP: loop.kp,
             DP_KI: loop.ki, DP_VMAX: loop.v_max, DP_DT: self.dt})
 
-    def packed(self) -> tuple | None:
+    def packed(self) -> PackedDriver | None:
         if not isinstance(self.speed_profile, SpeedProfile):
             return None
-        return self._params, self.path.points, self.path.s, self.speed_profile.table, self.state
+        return PackedDriver(self._params, self.path.points, self.path.s, self.speed_profile.table, self.state)
 
     def __call__(self, obs: DriverInput) -> Command:
         if isinstance(self.speed_profile, SpeedProfile):
             return super().__call__(obs)
         # a callable profile: the same follower, its target speed from Python
         profile = np.array([[0.0, float(self.speed_profile(obs.t))]])
-        speed, steer, mode = drive((self._params, self.path.points, self.path.s, profile, self.state), obs.t,
-                                   obs.x, obs.y, obs.yaw, obs.speed)
+        packed = PackedDriver(self._params, self.path.points, self.path.s, profile, self.state)
+        speed, steer, mode = drive(packed, obs.t, obs.x, obs.y, obs.yaw, obs.speed)
         return Command.of_mode(speed, steer, mode)
 
 
@@ -348,8 +360,8 @@ class Schedule(CompiledDriver):
         self._params = _params(DRIVER_SCHEDULE, {
             DP_BRAKE_FROM: math.inf if self.brake_from is None else self.brake_from, DP_COAST: float(bool(self.coast))})
 
-    def packed(self) -> tuple:
-        return self._params, self._table, _NO_ARC, _NO_TABLE, np.zeros(N_DS)
+    def packed(self) -> PackedDriver:
+        return PackedDriver(self._params, self._table, _NO_ARC, _NO_TABLE, np.zeros(N_DS))
 
 
 @dataclass
@@ -365,5 +377,5 @@ class Replay(CompiledDriver):
         self._table = np.ascontiguousarray(np.column_stack([self.t, self.speed, self.steer, self.mode]), dtype=float)
         self._params = _params(DRIVER_REPLAY)
 
-    def packed(self) -> tuple:
-        return self._params, self._table, _NO_ARC, _NO_TABLE, np.zeros(N_DS)
+    def packed(self) -> PackedDriver:
+        return PackedDriver(self._params, self._table, _NO_ARC, _NO_TABLE, np.zeros(N_DS))

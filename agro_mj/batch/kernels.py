@@ -7,12 +7,12 @@ touches one robot's memory, so robots run on numba's threads without locks. The 
 ``nogil``: MuJoCo's warning handler may take the GIL from a worker thread.
 
 Per robot ``j``: ``ints[j]`` = (k0, k1, n_rows, substeps, pass, log row), ``floats[j]`` =
-(output rate [Hz], time offset [s], rear-axle offset [m]); ``robots[j]`` = (the plant's
-`agro_mj.plants.loop_contract.LoopArgs`, driver, log, poses, rates, status log, warning log)
-as `agro_mj.run.loop.run_rows` hands them to the row loop; ``out[j]`` receives its (next log
-row, next row, stop code, steps done). A typed list is indexed with ``int(j)``: ``prange``'s
-index is unsigned. Robots are handed out one at a time (`parallel_chunksize` 1), so a robot
-that stops early frees its thread for the next.
+(output rate [Hz], time offset [s], rear-axle offset [m]); ``robots[j]`` = its `Robot` (the
+arrays and bundles `agro_mj.run.loop.run_rows` hands the row loop); ``out[j]`` receives its
+(next log row, next row, stop code, steps done). ``prange``'s index is unsigned: a typed list
+is indexed with it cast to a signed integer (``np.int64(j)``; the index is below the list's
+length, so the cast is exact). Robots are handed out one at a time (`parallel_chunksize` 1),
+so a robot that stops early frees its thread for the next.
 
 The robots travel as a numba typed list, which a call unboxes at once (a Python list would be
 typed item by item on every call, some 50 µs a robot). The list is built in compiled code
@@ -23,12 +23,32 @@ the robots' type is compiled once and cached on disk with the kernels, not in ev
 from __future__ import annotations
 
 import warnings
+from typing import NamedTuple
 
+import numpy as np
 from numba import njit, prange, typed
 from numba.core.errors import NumbaPendingDeprecationWarning
 
-from agro_mj.plants.loop_contract import plant_advance
+from agro_mj.driver import PackedDriver
+from agro_mj.plants.loop_contract import LoopArgs, plant_advance
 from agro_mj.run.loop import plant_rows
+
+
+class Robot(NamedTuple):
+    """One robot of a batch: its plant and driver bundles and its log buffers (`agro_mj.run.loop.run_rows`)."""
+
+    plant: LoopArgs
+    driver: PackedDriver
+    log: np.ndarray
+    """The result table's rows (`agro_mj.run.loop`'s ``LOG_*`` columns)."""
+    poses: np.ndarray
+    """The MJCF qpos of each row."""
+    rates: np.ndarray
+    """The MJCF qvel of each row."""
+    status: np.ndarray
+    """The plant's status ``PS_*`` after each row's steps."""
+    warnings: np.ndarray
+    """MuJoCo's warning counts after each row's steps."""
 
 
 @njit(cache=True, parallel=True, nogil=True)
@@ -36,11 +56,11 @@ def rows_batch(robots, ints, floats, out):
     """Each robot's rows on its plant (module docstring), by the one loop body of the compiled
     plants (`agro_mj.run.loop.plant_rows`)."""
     for j in prange(ints.shape[0]):
-        plant, driver, log, poses, rates, status, warnings = robots[int(j)]
+        r = robots[np.int64(j)]
         n = ints[j]
         f = floats[j]
-        i, k, stop, done = plant_rows(n[0], n[1], n[2], f[0], n[3], f[1], f[2], n[4], n[5], plant, driver, log,
-                                      poses, rates, status, warnings)
+        i, k, stop, done = plant_rows(n[0], n[1], n[2], f[0], n[3], f[1], f[2], n[4], n[5], r.plant, r.driver, r.log,
+                                      r.poses, r.rates, r.status, r.warnings)
         out[j, 0], out[j, 1], out[j, 2], out[j, 3] = i, k, stop, done
 
 
@@ -95,4 +115,4 @@ def steps_batch(kernels, n, active, done):
     steps it did."""
     for j in prange(done.shape[0]):
         if active[j]:
-            done[j] = plant_advance(n, kernels[int(j)])
+            done[j] = plant_advance(n, kernels[np.int64(j)])

@@ -16,7 +16,7 @@ import numpy as np
 from agro_mj.batch.kernels import quietly, robot_list, steps_batch
 from agro_mj.batch.runner import LAUNCH
 from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER
-from agro_mj.plants.multibody import mujoco_timer_off
+from agro_mj.plants.libmujoco import mujoco_timer_off
 
 
 def step_args(plant) -> tuple | None:

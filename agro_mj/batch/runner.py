@@ -21,9 +21,9 @@ from collections.abc import Mapping, Sequence
 import numba
 import numpy as np
 
-from agro_mj.batch.kernels import quietly, robot_list, rows_batch
+from agro_mj.batch.kernels import Robot, quietly, robot_list, rows_batch
 from agro_mj.checks import InputError, number
-from agro_mj.plants.multibody import mujoco_timer_off
+from agro_mj.plants.libmujoco import mujoco_timer_off
 from agro_mj.run.description import RunDescription, describe
 from agro_mj.run.loop import after_rows
 from agro_mj.run.result import Result
@@ -143,9 +143,9 @@ def type_key(value):
     return numba.typeof(value)
 
 
-def robot_args(s: RunStepper) -> tuple:
-    """The stepper's compiled-loop arguments that are arrays or bundles (`agro_mj.batch.kernels`)."""
-    return s.plant.loop_args(), s.bundle, s.log, s.poses, s.rates, s.status, s.warning_counts
+def robot_args(s: RunStepper) -> Robot:
+    """The stepper's compiled-loop arguments that are arrays or bundles (`agro_mj.batch.kernels.Robot`)."""
+    return Robot(s.plant.loop_args(), s.bundle, s.log, s.poses, s.rates, s.status, s.warning_counts)
 
 
 def _call(kernel, members: list, threads: int) -> None:

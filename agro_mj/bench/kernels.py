@@ -80,11 +80,13 @@ def terrain_queries(H, meta, xs, ys):
 
 
 @njit(cache=True)
-def mujoco_contact_rows(pm, pd, qpos, qvel, xipos, xmat, ctrl, chassis, ids, cp, cs, motor, brakes, driver, n_rows,
+def mujoco_contact_rows(pm, pd, qpos, qvel, xipos, xmat, ctrl, ids, cp, cs, motor, brakes, driver, n_rows,
                         substeps, dt, rate, x_rear):
     """`agro_mj.bench.peer.MujocoContactRun`: n_rows control periods of the driver and the
-    chassis controllers on a model whose wheels touch the ground through MuJoCo's contact."""
-    wheel_qadr, wheel_dadr, act_steer, act_drive, act_brake = ids
+    chassis controllers on a model whose wheels touch the ground through MuJoCo's contact
+    (``ids``: `agro_mj.plants.multibody_loop.MultibodyIds`)."""
+    chassis, wheel_qadr, wheel_dadr = ids.chassis, ids.wheel_qadr, ids.wheel_dadr
+    act_steer, act_drive, act_brake = ids.act_steer, ids.act_drive, ids.act_brake
     omega = np.empty(4)
     angle = np.empty(4)
     for k in range(n_rows):

@@ -19,6 +19,7 @@ import numpy as np
 
 from agro_mj import constants as C
 from agro_mj.plants.mujoco_model import drop_visuals
+from agro_mj.plants.multibody_loop import multibody_ids
 from agro_mj.vehicle import Vehicle
 
 CONTACT_SCENE = "scene_mujoco_contact.xml"
@@ -50,16 +51,8 @@ class MujocoContactRun:
         self.model = m = mujoco_contact_model(v)
         m.opt.timestep = run.dt
         self.data = d = mujoco.MjData(m)
-        joint = lambda name: m.joint(name).id
-        self.chassis = m.body(C.CHASSIS_BODY).id
-        self.ids = (
-            np.array([m.jnt_qposadr[joint(C.WHEEL[w])] for w in C.WHEELS], dtype=np.int64),
-            np.array([m.jnt_dofadr[joint(C.WHEEL[w])] for w in C.WHEELS], dtype=np.int64),
-            np.array([m.actuator(C.STEER[w]).id for w in C.FRONT_WHEELS], dtype=np.int64),
-            np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, C.DRIVE_MOTOR[w]) for w in C.WHEELS],
-                     dtype=np.int64),
-            np.array([m.actuator(C.BRAKE[w]).id for w in C.WHEELS], dtype=np.int64),
-        )
+        self.ids = multibody_ids(m)
+        self.chassis = self.ids.chassis
         self.cp = pack_chassis(v, v.wheel_radius)
         self.cs = new_chassis_state()
         self.motor, self.brake = np.zeros(4), np.zeros(4)
@@ -77,20 +70,20 @@ class MujocoContactRun:
         d.qpos[0], d.qpos[1] = x0, y0
         d.qpos[3:7] = (math.cos(yaw0 / 2), 0.0, 0.0, math.sin(yaw0 / 2))
         d.qvel[0], d.qvel[1] = run.speed0 * math.cos(yaw0), run.speed0 * math.sin(yaw0)
-        d.qvel[self.ids[1]] = run.speed0 / run.vehicle.wheel_radius
+        d.qvel[self.ids.wheel_dadr] = run.speed0 / run.vehicle.wheel_radius
         self.cs[:] = new_chassis_state()
         mujoco.mj_forward(m, d)
 
     def run(self) -> float:
         """Simulate the whole scenario; returns the chassis x [m] at its end."""
         from agro_mj.bench.kernels import mujoco_contact_rows
-        from agro_mj.plants.multibody import mujoco_timer_off
+        from agro_mj.plants.libmujoco import mujoco_timer_off
 
         run, m, d = self.description, self.model, self.data
         self.start()
         driver = run.new_driver().packed()
         with mujoco_timer_off():
-            mujoco_contact_rows(m._address, d._address, d.qpos, d.qvel, d.xipos, d.xmat, d.ctrl, self.chassis,
-                                self.ids, self.cp, self.cs, self.motor, self.brake, driver, run.rows, run.substeps,
-                                run.dt, run.output_rate, self.x_rear)
+            mujoco_contact_rows(m._address, d._address, d.qpos, d.qvel, d.xipos, d.xmat, d.ctrl, self.ids, self.cp,
+                                self.cs, self.motor, self.brake, driver, run.rows, run.substeps, run.dt,
+                                run.output_rate, self.x_rear)
         return float(d.xipos[self.chassis, 0])

@@ -51,7 +51,7 @@ class RollingState:
     def bare(self, chunks: int, timer: bool = False) -> None:
         """``chunks`` x `CHUNK` plain ``mj_step`` (compiled loop; the tyre wrenches of the saved
         state stay frozen in ``xfrc_applied``)."""
-        from agro_mj.plants.multibody import bare_steps
+        from agro_mj.plants.libmujoco import bare_steps
 
         for _ in range(chunks):
             self.restore()

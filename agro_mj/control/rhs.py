@@ -36,6 +36,7 @@ from agro_mj.physics import contact as K
 from agro_mj.physics.drivetrain import (CP_BF, CP_DMAX, CP_L, CP_LAG, CS_DELTA, CS_INT0, MODE_DRIVE, N_CS, ackermann,
                                         ackermann_rates, speed_targets, wheel_torques)
 from agro_mj.physics.rotations import quat_rate, quat_to_mat, quat_to_rpy
+from agro_mj.physics.wheel_ground import ContactState
 from agro_mj.plants import layout as AL
 from agro_mj.plants.analytic.dynamics import accelerations
 from agro_mj.plants.analytic.loads import body_loads
@@ -143,8 +144,8 @@ def evaluate(x, u, trim, AP, cp, ground, tyres, environment, dx, y):
     brakes = np.zeros(4)
     cstate = np.zeros((4, K.N_STATE))
     diag = np.zeros((4, K.N_DIAG))
-    soil_buf = np.zeros((4, ground[2].shape[1]))
-    contact = (cstate, diag, soil_buf, np.zeros((4, N_CAPACITY_MEMO)))
+    soil_buf = np.zeros((4, ground.soil_table.shape[1]))
+    contact = ContactState(cstate, diag, soil_buf, np.zeros((4, N_CAPACITY_MEMO)))
     scr = np.empty(N_SCRATCH)
     qd = np.empty(4)
     cs = np.zeros(N_CS)  # drive mode: the brake anchors are not read

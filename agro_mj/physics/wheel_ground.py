@@ -15,13 +15,13 @@ sunk deeper than its radius.
 
 The kernel reads three bundles, each packed once per plant:
 
-- the ground (`pack_ground`): heightfield, its grid, the soil map's table, field, grid and
+- the ground (`Ground`, `pack_ground`): heightfield, its grid, the soil map's table, field, grid and
   mode, the rut-depth grid (on the heightfield's grid);
-- the tyres (`pack_tyres`): each wheel's Magic Formula parameters (the tyre of the side it
+- the tyres (`Tyres`, `pack_tyres`): each wheel's Magic Formula parameters (the tyre of the side it
   was measured on, mirrored on the other side: `agro_mj.tyre.mirror`), unloaded radius [m], width [m], and the
   contact options ``opt`` (``OPT_*``: resistances, ruts, MF inflation pressure, the tyre's
   inflation plus carcass pressure on soil, the wheels' static loads);
-- the contact state (`pack_contact`): per wheel, the tyre's and soil's memory
+- the contact state (`ContactState`, `pack_contact`): per wheel, the tyre's and soil's memory
   (`agro_mj.physics.contact` ``ST_*``), its diagnostics (``D_*``), the soil under it and the
   memo of the bogging rule's soil capacity.
 
@@ -49,6 +49,7 @@ the two differ by p R_l laterally: tan(alpha) changes by p R_l / V_x.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -80,18 +81,64 @@ W_CENTRE, W_VEL, W_AXIS, W_RATE, W_NORMAL, W_FORCE, W_TORQUE, W_VC, W_YAW = 0, 3
 N_WHEEL_ROW = 25
 
 
-def pack_ground(heightfield: Heightfield, soil_map: SoilMap, ruts: RutMap | None) -> tuple:
+class Ground(NamedTuple):
+    """The ground under the wheels (`pack_ground`); its arrays are the plant's own."""
+
+    heights: np.ndarray
+    """The heightfield's heights [m] (ny, nx), imprinted in place by the ruts."""
+    meta: np.ndarray
+    """The heightfield's grid (`agro_mj.terrain.heightfield.Heightfield.meta`)."""
+    soil_table: np.ndarray
+    """The soil map's soils (`agro_mj.terrain.soilmap.SoilMap.table`)."""
+    soil_field: np.ndarray
+    """The soil map's field of soil indices or weights (`agro_mj.terrain.soilmap.SoilMap.field`)."""
+    soil_meta: np.ndarray
+    """The soil map's grid (`agro_mj.terrain.soilmap.SoilMap.meta`)."""
+    soil_mode: int
+    """The soil map's blend (``BLEND_*`` of `agro_mj.terrain.soilmap`)."""
+    ruts: np.ndarray
+    """The permanent rut depth [m] on the heightfield's grid (a 2 x 2 zero grid with ruts off)."""
+
+
+class Tyres(NamedTuple):
+    """The wheels' tyres and the contact options (`pack_tyres`)."""
+
+    params: np.ndarray
+    """Each wheel's Magic Formula parameters (4, N)."""
+    radius: float
+    """Unloaded radius [m]."""
+    width: float
+    """Width [m]."""
+    opt: np.ndarray
+    """The contact options ``OPT_*``."""
+
+
+class ContactState(NamedTuple):
+    """Each wheel's contact memory (`pack_contact`), updated in place by the kernel."""
+
+    state: np.ndarray
+    """The tyre's and soil's memory, `agro_mj.physics.contact` ``ST_*`` (n_wheels, N_STATE)."""
+    diag: np.ndarray
+    """Its diagnostics ``D_*`` (n_wheels, N_DIAG)."""
+    soil: np.ndarray
+    """The soil under each wheel (n_wheels, N_SOIL_PARAMS)."""
+    capacity_memo: np.ndarray
+    """The memo of the bogging rule's soil capacity, `agro_mj.terrain.soil_laws.tyre_soil_capacity_k`
+    or `agro_mj.terrain.wong_reece.wr_capacity_k`."""
+
+
+def pack_ground(heightfield: Heightfield, soil_map: SoilMap, ruts: RutMap | None) -> Ground:
     """The ground bundle the kernel reads. Its arrays are the plant's own: ruts imprinted by
     the kernel change ``heightfield.heights`` and ``ruts.depth`` in place."""
     rut_grid = ruts.depth if ruts is not None else np.zeros((2, 2))
-    return (heightfield.heights, heightfield.meta, soil_map.table, soil_map.field, soil_map.meta,
-            soil_map.mode_int, rut_grid)
+    return Ground(heightfield.heights, heightfield.meta, soil_map.table, soil_map.field, soil_map.meta,
+                  soil_map.mode_int, rut_grid)
 
 
 def pack_tyres(tyre_packed: np.ndarray, radius: float, width: float, resistances: bool, ruts: bool,
                pressure: float | None, ground_pressure: float = math.inf,
                static_loads: np.ndarray | None = None, slip_point: str = "contact",
-               soil_model: str = "wong_reece") -> tuple:
+               soil_model: str = "wong_reece") -> Tyres:
     """The tyre bundle: parameters per wheel (``tyre_packed`` (n_wheels, N), or one set (N,)
     for every wheel), unloaded radius [m], width [m], options ``opt``;
     ``ground_pressure`` [Pa]: the tyre's inflation plus carcass pressure (inf: rigid on soil,
@@ -112,15 +159,13 @@ def pack_tyres(tyre_packed: np.ndarray, radius: float, width: float, resistances
     if static_loads is not None:
         opt[OPT_LOAD0:OPT_LOAD0 + 4] = static_loads
     per_wheel = np.ascontiguousarray(np.broadcast_to(tyre_packed, (4, np.shape(tyre_packed)[-1])), dtype=np.float64)
-    return (per_wheel, float(radius), float(width), opt)
+    return Tyres(per_wheel, float(radius), float(width), opt)
 
 
-def pack_contact(n_wheels: int = 4) -> tuple:
-    """A fresh contact-state bundle: (state ``ST_*``, diagnostics ``D_*``, soil under the wheel,
-    the memo of the bogging rule's soil capacity, `agro_mj.terrain.soil_laws.tyre_soil_capacity_k` or
-    `agro_mj.terrain.wong_reece.wr_capacity_k`)."""
-    return (np.zeros((n_wheels, N_STATE)), np.zeros((n_wheels, N_DIAG)), np.zeros((n_wheels, N_SOIL_PARAMS)),
-            np.zeros((n_wheels, max(N_CAPACITY_MEMO, N_WR_MEMO))))
+def pack_contact(n_wheels: int = 4) -> ContactState:
+    """A fresh contact-state bundle (`ContactState`)."""
+    return ContactState(np.zeros((n_wheels, N_STATE)), np.zeros((n_wheels, N_DIAG)),
+                        np.zeros((n_wheels, N_SOIL_PARAMS)), np.zeros((n_wheels, max(N_CAPACITY_MEMO, N_WR_MEMO))))
 
 
 @njit(cache=True)
@@ -162,9 +207,9 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
 
     Returns (bad, bogged): the index of the first wheel whose wrench is not finite (-1: none;
     the wheels after it are not evaluated) and the bit mask of the bogged wheels."""
-    H, hmeta, soil_table, soil_field, soil_meta, soil_mode, rut_grid = ground
-    P, r0, b, opt = tyres
-    cstate, diag, soil_buf, capacity_memo = contact
+    H, hmeta, rut_grid = ground.heights, ground.meta, ground.ruts
+    P, r0, b, opt = tyres.params, tyres.radius, tyres.width, tyres.opt
+    cstate, diag, soil_buf, capacity_memo = contact.state, contact.diag, contact.soil, contact.capacity_memo
     bogged = 0
     for k in range(rows.shape[0]):
         row = rows[k]
@@ -173,7 +218,8 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
         force = row[W_FORCE:W_FORCE + 3]
         torque = row[W_TORQUE:W_TORQUE + 3]
         h, normal[0], normal[1], normal[2] = hf_height_normal(H, hmeta, centre[0], centre[1])
-        soilmap_params(soil_table, soil_field, soil_meta, soil_mode, centre[0], centre[1], soil_buf[k])
+        soilmap_params(ground.soil_table, ground.soil_field, ground.soil_meta, ground.soil_mode, centre[0], centre[1],
+                       soil_buf[k])
         zg = rut_depth_k(rut_grid, hmeta, centre[0], centre[1]) if opt[OPT_RUTS] > 0.0 else 0.0
         yaw = contact_centre_kinematics(row, h, r0, diag[k, D_SINKAGE], opt[OPT_SLIP_POINT] == SLIP_CONTACT)
         wheel_contact(P[k], soil_buf[k], centre, row[W_AXIS:W_AXIS + 3], row[W_VC:W_VC + 3], spin[k], yaw, h, normal,

@@ -29,6 +29,7 @@ from agro_mj.physics.contact import (D_ALPHA, D_FX, D_FY, D_FZ, D_GAMMA, D_KAPPA
 from agro_mj.physics.drivetrain import MODE_BRAKE, new_chassis_state, pack_chassis
 from agro_mj.physics.hitch import HITCH_CLOCK, pack_hitch
 from agro_mj.physics.wheel_ground import N_WHEEL_ROW, OPT_PRESSURE, pack_contact, pack_ground, pack_tyres
+from agro_mj.plants.chassis_bundles import Actuators, Environment
 from agro_mj.plants.initial_pose import InitialPose, settled_pose
 from agro_mj.plants.parked_soil import parked_shear
 from agro_mj.plants.layout import (BAD_STATE, BAD_WHEEL, CMD_MODE, CMD_SPEED, CMD_STEER, N_CMD, N_OBS, N_STATUS,
@@ -142,15 +143,15 @@ class TyreSoilPlant:
                                 vehicle.static_wheel_loads, slip_point=slip_point, soil_model=soil_model)
         self.soil_model = soil_model
         self.contact = pack_contact()
-        self.cstate, self.diag, self.soil_buf, _ = self.contact
+        self.cstate, self.diag, self.soil_buf = self.contact.state, self.contact.diag, self.contact.soil
         self.cp = pack_chassis(vehicle, self._rolling_radius, speed_control, torque_split)
         self.cs = new_chassis_state()
         self.cmd = np.zeros(N_CMD)
         self.motor = np.zeros(4)
         self.brake = np.zeros(4)
-        self.actuators = (self.cp, self.cs, self.cmd, self.motor, self.brake)
+        self.actuators = Actuators(self.cp, self.cs, self.cmd, self.motor, self.brake)
         self.hitch = pack_hitch(*hitch) if hitch is not None else pack_hitch()
-        self.environment = (pack_aero(vehicle, resistances), np.asarray(wind, dtype=float), self.hitch)
+        self.environment = Environment(pack_aero(vehicle, resistances), np.asarray(wind, dtype=float), self.hitch)
         self.status = np.zeros(N_STATUS, dtype=np.int64)
         self.warnings = np.zeros(N_WARNINGS, dtype=np.int32)  # MuJoCo's warning counts (none here)
         self.wheel_rows = np.zeros((4, N_WHEEL_ROW))
@@ -179,7 +180,7 @@ class TyreSoilPlant:
             a[:] = 0
         self.hitch[HITCH_CLOCK] = 0.0
         pose = settled_pose(v, self.tyre.packed, self.hf, self.soil_map, x, y, yaw, self.ground_pressure,
-                            self.tyres[3][OPT_PRESSURE], SOIL_MODELS[self.soil_model])
+                            self.tyres.opt[OPT_PRESSURE], SOIL_MODELS[self.soil_model])
         self._put(pose, x, y, yaw)
         self.settle_time, slid = 0.0, 0.0
         if pose.equilibrium:

@@ -3,17 +3,40 @@ compiled model's hfield data each control period (both the plant's own loop and 
 loop call it)."""
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 
+class HfieldSync(NamedTuple):
+    """What the rut sync reads and writes: wheel centres, the ground, and the model's hfield
+    as stored (normalised by its geom height ``z_low`` and elevation scale ``z_top``, row 0 at -y)."""
+
+    xpos: np.ndarray
+    """MjData's body positions [m]."""
+    wheel_body: np.ndarray
+    """The wheels' body ids (4,)."""
+    heights: np.ndarray
+    """The plant's heightfield heights [m] (ny, nx), ruts imprinted."""
+    hmeta: np.ndarray
+    """Their grid (`agro_mj.terrain.heightfield.Heightfield.meta`)."""
+    data: np.ndarray
+    """The model's hfield data (nrow, ncol), a view of ``MjModel.hfield_data``."""
+    z_low: float
+    """The hfield geom's height [m]."""
+    z_top: float
+    """The hfield's elevation scale [m]."""
+
+
 @njit(cache=True)
-def sync_hfield_block(xpos, wheel_body, heights, hmeta, data, z_low, z_top, margin):
+def sync_hfield_block(sync, margin):
     """Write the heights within ``margin`` [m] of the wheel centres into the model's hfield
-    ``data`` (nrow, ncol), normalised as `agro_mj.terrain.mujoco_hfield.write_hfield_data` does
-    ((h - z_low) / z_top clipped to [0, 1]). Returns False, writing nothing, when a height
+    (``sync``: `HfieldSync`), normalised as `agro_mj.terrain.mujoco_hfield.write_hfield_data`
+    does ((h - z_low) / z_top clipped to [0, 1]). Returns False, writing nothing, when a height
     leaves the model's elevation range by more than 1 µm."""
+    xpos, wheel_body, heights, hmeta, data = sync.xpos, sync.wheel_body, sync.heights, sync.hmeta, sync.data
+    z_low, z_top = sync.z_low, sync.z_top
     x0, y0, dx, dy = hmeta[0], hmeta[1], hmeta[2], hmeta[3]
     ny, nx = heights.shape
     xmin, xmax, ymin, ymax = math.inf, -math.inf, math.inf, -math.inf

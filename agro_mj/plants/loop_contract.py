@@ -17,7 +17,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from agro_mj.plants.hfield_sync import sync_hfield_block
+from agro_mj.plants.hfield_sync import HfieldSync, sync_hfield_block
 
 
 class LoopArgs(NamedTuple):
@@ -37,9 +37,9 @@ class LoopArgs(NamedTuple):
     """The plant's status after a row's steps (``PS_*`` of `agro_mj.plants.layout`)."""
     warnings: np.ndarray
     """MuJoCo's warning counts after a row's steps (zeros for a plant without MuJoCo)."""
-    sync: tuple | None
-    """The rut sync's arguments (`agro_mj.plants.hfield_sync.sync_hfield_block` before the
-    margin), or None when there is no MuJoCo heightfield to keep up with the ruts."""
+    sync: HfieldSync | None
+    """The rut sync's bundle (`agro_mj.plants.hfield_sync.HfieldSync`), or None when there is
+    no MuJoCo heightfield to keep up with the ruts."""
 
 
 def plant_observe(kernel) -> None:
@@ -69,4 +69,4 @@ def kernel_of(kernel, kind: type) -> bool:
 def _ground_synced(sync, margin):
     if isinstance(sync, types.NoneType):
         return lambda sync, margin: True
-    return lambda sync, margin: sync_hfield_block(*sync, margin)
+    return lambda sync, margin: sync_hfield_block(sync, margin)

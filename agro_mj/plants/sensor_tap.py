@@ -17,6 +17,7 @@ off.
 from __future__ import annotations
 
 from contextlib import contextmanager
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -25,6 +26,15 @@ TAP_OMEGA, TAP_ALPHA, TAP_ACCEL, TAP_GRAVITY = 0, 3, 6, 9
 N_TAP = 12
 CTL_STRIDE, CTL_COUNT, CTL_ROWS = 0, 1, 2
 N_CTL = 3
+
+
+class TapArrays(NamedTuple):
+    """The tap as the compiled step loops write it (`SensorTap.arrays`)."""
+
+    rows: np.ndarray
+    """The tapped rows ``TAP_*`` (capacity, N_TAP)."""
+    ctl: np.ndarray
+    """The control ``CTL_*`` (N_CTL,)."""
 
 
 @njit(cache=True)
@@ -59,6 +69,10 @@ class SensorTap:
         self.ctl[CTL_COUNT] = 0
         if self.on:
             self.pass_starts.append(int(self.ctl[CTL_ROWS]))
+
+    def arrays(self) -> TapArrays:
+        """The current rows and control for the compiled loops (`start` replaces the rows)."""
+        return TapArrays(self.rows, self.ctl)
 
     @contextmanager
     def paused(self):

@@ -28,8 +28,8 @@ def rig_steps(ground, tyres, contact, rows, spin, dt, n, speed, tan_alpha, slip,
     axle at (1 − i) times it. Unless ``hold`` (sinkage imposed), the
     rim's depth follows the load, delta += ``gain`` (``load`` − F_z) dt each step.
     Writes ``trace`` (n, N_TRACE); returns the final delta."""
-    r0 = tyres[1]
-    diag = contact[1]
+    r0 = tyres.radius
+    diag = contact.diag
     row = rows[0]
     cos_a = 1.0 / math.sqrt(1.0 + tan_alpha * tan_alpha)
     for k in range(n):

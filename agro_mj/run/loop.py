@@ -40,7 +40,8 @@ from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_COAST, MODE_DRIVE
 from agro_mj.checks import InputError, is_number
 from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER, N_OBS, O_POS, O_RPY, O_VEL
 from agro_mj.plants.loop_contract import ground_synced, plant_advance, plant_observe
-from agro_mj.plants.multibody import RUT_SYNC_MARGIN, mujoco_timer_off
+from agro_mj.plants.libmujoco import mujoco_timer_off
+from agro_mj.plants.multibody import RUT_SYNC_MARGIN
 
 STOP_END, STOP_COMMAND, STOP_FAULT, STOP_HFIELD, STOP_WARNING, STOP_DRIVER = 0, 1, 2, 3, 4, 5
 """Why a call returned: its rows done (or the pass's end), a non-finite command, a plant

@@ -189,7 +189,7 @@ class RunStepper:
 def tyre_ranges(table: pd.DataFrame, plant) -> dict:
     """`agro_mj.run.tyre_ranges.tyre_range_report` of the run: each wheel's mounted tyre, the
     pressure the plants give it (the run's, else the file's INFLPRES)."""
-    packed, *_, opt = plant.tyres
+    packed, opt = plant.tyres.params, plant.tyres.opt
     pressure = opt[OPT_PRESSURE] if opt[OPT_PRESSURE] > 0.0 else packed[0, I_INFLPRES]
     return tyre_range_report(table, packed, float(pressure))
 

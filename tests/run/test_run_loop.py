@@ -227,7 +227,7 @@ def test_terrains_and_vehicles_are_built_once():
 
 
 def test_disable_flags_view_is_the_model_option():
-    from agro_mj.plants.multibody import disable_flags
+    from agro_mj.plants.libmujoco import disable_flags
 
     model = mujoco.MjModel.from_xml_string("<mujoco><worldbody><body><freejoint/><geom size='.1'/></body>"
                                            "</worldbody></mujoco>")
@@ -237,7 +237,7 @@ def test_disable_flags_view_is_the_model_option():
 
 
 def test_mujoco_timer_is_restored():
-    from agro_mj.plants.multibody import _TIMER, mujoco_timer_off
+    from agro_mj.plants.libmujoco import _TIMER, mujoco_timer_off
 
     saved = _TIMER.value
     with mujoco_timer_off():

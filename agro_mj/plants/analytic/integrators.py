@@ -7,9 +7,9 @@ sprung body's rotation by the kick-drift step of `agro_mj.plants.analytic.rigid_
 gives the steering actuator's values at the period's physics instants.
 
 Bundles (built once by the plant): ``dynamics`` = `DynamicsScratch` (`new_dynamics`);
-``ground``, ``tyres``, ``contact`` as `agro_mj.physics.wheel_ground`; ``actuators`` = (chassis
-parameters, controller state, command ``CMD_*``, motor torques, brake torques);
-``environment`` = (packed aerodynamics, wind [m/s], the packed hitch load, `agro_mj.physics.hitch`).
+``ground``, ``tyres``, ``contact`` as `agro_mj.physics.wheel_ground` (`Ground`, `Tyres`,
+`ContactState`); ``actuators``, ``environment`` as `agro_mj.plants.chassis_bundles`;
+``tap`` = `agro_mj.plants.sensor_tap.TapArrays`.
 """
 
 from __future__ import annotations
@@ -89,9 +89,10 @@ def advance_fixed(n, dt, AP, X, aux, dynamics, ground, tyres, contact, actuators
     updated once) -> aerodynamics -> steering actuator and speed loop -> equations of
     motion -> (the sensor tap, `agro_mj.plants.sensor_tap`) -> velocities then positions.
     Returns the number of steps done (fewer on a fault: ``status``)."""
-    work, spin, Mm, acc, omd, aero_w, tau = dynamics
-    tap_rows, tap_ctl = tap
-    cp, cs, cmd, motor, brakes = actuators
+    work, spin, Mm, acc = dynamics.work, dynamics.spin, dynamics.mass, dynamics.acc
+    omd, aero_w, tau = dynamics.spin_acc, dynamics.aero, dynamics.torque
+    tap_rows, tap_ctl = tap.rows, tap.ctl
+    cp, cs, cmd, motor, brakes = actuators.cp, actuators.cs, actuators.cmd, actuators.motor, actuators.brakes
     R = np.empty(9)
     Rs = np.empty(9)
     scr = np.empty(N_SCRATCH)
@@ -170,7 +171,7 @@ def advance_fixed(n, dt, AP, X, aux, dynamics, ground, tyres, contact, actuators
         for i in range(6):
             aux[AUX_A + i] = acc[i]
         aux[AUX_DFL], aux[AUX_DFR] = (X[X_DEL], X[X_DEL + 1]) if servo else (tfl, tfr)
-        environment[2][HITCH_CLOCK] += dt  # the drawbar load's clock (`agro_mj.physics.hitch`)
+        environment.hitch[HITCH_CLOCK] += dt  # the drawbar load's clock (`agro_mj.physics.hitch`)
     return n
 
 
@@ -188,9 +189,10 @@ def ode_rhs(t, y, t0, dt, delta_traj, AP, dynamics, ground, tyres, contact, cont
     damping off. The actuated delta_s follows ``delta_traj`` (the steering actuator's values
     at the physics steps of the period, interpolated). The speed loops' PI integrators are
     states (rate = what `wheel_torques` adds per unit dt)."""
-    work, spin, Mm, acc, omd, aero_w, tau = dynamics
-    cp, cs, cmd, motor, brakes = actuators
-    cstate, cstate_s = contact[0], contact_s[0]
+    work, spin, Mm, acc = dynamics.work, dynamics.spin, dynamics.mass, dynamics.acc
+    omd, aero_w, tau = dynamics.spin_acc, dynamics.aero, dynamics.torque
+    cp, cs, cmd, motor, brakes = actuators.cp, actuators.cs, actuators.cmd, actuators.motor, actuators.brakes
+    cstate, cstate_s = contact.state, contact_s.state
     dy = np.zeros(N_Y)
     R = np.empty(9)
     scr = np.empty(N_SCRATCH)
@@ -261,8 +263,9 @@ def commit_contacts(AP, X, aux, dynamics, ground, tyres, contact, actuators, cs_
     """End of an ODE control period: advance the tyre/soil states once with dt = ``period`` at
     the final state (diagnostics, ruts), and the observed torques and accelerations there.
     Returns -1 or the index of a wheel whose wrench is not finite."""
-    work, spin, Mm, acc, omd, aero_w, tau = dynamics
-    cp, cs, cmd, motor, brakes = actuators
+    work, spin, Mm, acc = dynamics.work, dynamics.spin, dynamics.mass, dynamics.acc
+    omd, aero_w, tau = dynamics.spin_acc, dynamics.aero, dynamics.torque
+    cp, cs, cmd, motor, brakes = actuators.cp, actuators.cs, actuators.cmd, actuators.motor, actuators.brakes
     R = np.empty(9)
     scr = np.empty(N_SCRATCH)
     quat_to_mat(X[X_Q:X_Q + 4], R)

@@ -71,8 +71,8 @@ def body_loads(AP, X, R, ground, environment, out):
     """The sprung body's external wrench besides the wheels (body axes, about its CoM) into
     out[0:6]: aerodynamics, the drawbar load, plus the chassis contact with the
     ``chassis_contact`` effect."""
-    aero, wind, hitch = environment
-    aero_wrench(X, R, aero, wind, out)
+    hitch = environment.hitch
+    aero_wrench(X, R, environment.aero, environment.wind, out)
     fx, fy, fz = hitch_force(hitch, R)
     if fx != 0.0 or fy != 0.0:
         b0, b1, b2 = mat3t_vec(R, 0, fx, fy, fz)
@@ -84,4 +84,4 @@ def body_loads(AP, X, R, ground, environment, out):
         out[4] += r2 * b0 - r0 * b2
         out[5] += r0 * b1 - r1 * b0
     if AP[A_F_CHASSIS] > 0.5:
-        chassis_contact(AP, X, R, ground[0], ground[1], out)
+        chassis_contact(AP, X, R, ground.heights, ground.meta, out)

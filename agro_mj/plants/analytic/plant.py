@@ -11,10 +11,10 @@ from scipy.integrate import solve_ivp
 from agro_mj import constants as C
 from agro_mj.physics.drivetrain import CS_INT0, MODE_BRAKE, new_chassis_state, speed_targets, wheel_torques
 from agro_mj.physics.rotations import quat_to_mat
-from agro_mj.physics.wheel_ground import pack_contact
+from agro_mj.physics.wheel_ground import ContactState, pack_contact
 from agro_mj.plants.analytic.integrators import (actuator_trajectory, advance_fixed, commit_contacts, new_dynamics,
                                                  ode_rhs)
-from agro_mj.plants.analytic.loop_kernel import AnalyticKernel
+from agro_mj.plants.analytic.loop_kernel import AnalyticKernel, MjcfAddresses
 from agro_mj.plants.analytic.observe import energy_of, mjcf_qpos, mjcf_qvel, observe_row
 from agro_mj.physics.hitch import HITCH_CLOCK
 from agro_mj.plants.analytic.params import DEFAULT_EFFECTS, pack_analytic
@@ -59,31 +59,27 @@ class AnalyticPlant(TyreSoilPlant):
         self.work = np.zeros((4, N_WORK))  # the wheel rows, extended by their body-frame columns
         self.dynamics = new_dynamics(self.work, self.spin)
         # the ODE form's scratch copies of the contact state and chassis controller state
-        cstate_scratch, diag_scratch, _, _ = pack_contact()
-        self.contact_scratch = (cstate_scratch, diag_scratch, self.soil_buf, self.contact[3])
+        fresh = pack_contact()
+        self.contact_scratch = ContactState(fresh.state, fresh.diag, self.soil_buf, self.contact.capacity_memo)
         self.cs_scratch = new_chassis_state()
         model = shared_model(vehicle)
         self._qpos = np.zeros(model.nq)
-        qadr = lambda names: np.array([model.jnt_qposadr[model.joint(n).id] for n in names], dtype=np.int64)
-        self._qadr_susp = qadr([C.SUSPENSION[w] for w in C.WHEELS])
-        self._qadr_steer = qadr([C.STEER[w] for w in C.FRONT_WHEELS])
-        self._qadr_wheel = qadr([C.WHEEL[w] for w in C.WHEELS])
-        camber_joints = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, C.CAMBER[w]) for w in C.WHEELS]
-        self._qadr_camber = np.array([model.jnt_qposadr[j] if j >= 0 else -1 for j in camber_joints], dtype=np.int64)
         self._qvel = np.zeros(model.nv)
+        qadr = lambda names: np.array([model.jnt_qposadr[model.joint(n).id] for n in names], dtype=np.int64)
         dadr = lambda names: np.array([model.jnt_dofadr[model.joint(n).id] for n in names], dtype=np.int64)
-        self._dadr = (dadr([C.SUSPENSION[w] for w in C.WHEELS]), dadr([C.STEER[w] for w in C.FRONT_WHEELS]),
-                      dadr([C.WHEEL[w] for w in C.WHEELS]),
-                      np.array([model.jnt_dofadr[j] if j >= 0 else -1 for j in camber_joints], dtype=np.int64))
+        camber_joints = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, C.CAMBER[w]) for w in C.WHEELS]
+        susp, steer, wheel = ([C.SUSPENSION[w] for w in C.WHEELS], [C.STEER[w] for w in C.FRONT_WHEELS],
+                              [C.WHEEL[w] for w in C.WHEELS])
+        self._mjcf = MjcfAddresses(
+            qadr(susp), qadr(steer), qadr(wheel),
+            np.array([model.jnt_qposadr[j] if j >= 0 else -1 for j in camber_joints], dtype=np.int64),
+            dadr(susp), dadr(steer), dadr(wheel),
+            np.array([model.jnt_dofadr[j] if j >= 0 else -1 for j in camber_joints], dtype=np.int64))
         self.state_columns = state_columns(model)
         self.clock = np.zeros(1)  # the plant's time [s] (an array: the compiled run loop advances it)
         self._solver_message = ""
         self.ode_stats = {"nfev": 0, "periods": 0}
         self.sensor_tap = SensorTap(vehicle.chassis_com)  # the Newton-Euler accelerations of the sprung CoM
-        self._observe_args = (self.ap, self.X, self.aux, self.cs, self.diag, self.motor, self.brake, self._row)
-        self._qpos_args = (self.ap, self.X, self.aux, self._qadr_susp, self._qadr_steer, self._qadr_wheel,
-                           self._qadr_camber, self._qpos)
-        self._qvel_args = (self.ap, self.X, self.aux, *self._dadr, self._qvel)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -132,7 +128,7 @@ class AnalyticPlant(TyreSoilPlant):
         """n physics steps of `settle` by the fixed-step kernel whatever the integrator (the
         equilibrium does not depend on it)."""
         self.cmd[CMD_STEER], self.cmd[CMD_MODE], self.cmd[CMD_SPEED] = 0.0, MODE_BRAKE, 0.0
-        done = advance_fixed(n, *self._advance_args)
+        done = self._fixed_steps(n)
         self.clock[0] += done * self.dt
         return done
 
@@ -140,15 +136,14 @@ class AnalyticPlant(TyreSoilPlant):
     def time(self) -> float:
         return float(self.clock[0])
 
-    @property
-    def _advance_args(self) -> tuple:
-        """`advance_fixed`'s arguments after n (the sensor tap's current arrays last)."""
-        return (self.dt, self.ap, self.X, self.aux, self.dynamics, self.ground, self.tyres, self.contact,
-                self.actuators, self.environment, self.status, (self.sensor_tap.rows, self.sensor_tap.ctl))
+    def _fixed_steps(self, n: int) -> int:
+        """n steps of `advance_fixed` (it advances the hitch's clock itself); the steps done."""
+        return advance_fixed(n, self.dt, self.ap, self.X, self.aux, self.dynamics, self.ground, self.tyres,
+                             self.contact, self.actuators, self.environment, self.status, self.sensor_tap.arrays())
 
     def _advance(self, n: int) -> int:
         if self.integrator == "fixed":
-            done = advance_fixed(n, *self._advance_args)  # advances the hitch's clock itself
+            done = self._fixed_steps(n)
         else:
             done = self._advance_ode(n)
             self.hitch[HITCH_CLOCK] += done * self.dt  # the drawbar load held over the period
@@ -162,8 +157,9 @@ class AnalyticPlant(TyreSoilPlant):
         in Python)."""
         if self.integrator != "fixed":
             return None
-        kernel = AnalyticKernel(self.dt, self._advance_args, self.clock, self._observe_args, self._qpos_args,
-                                self._qvel_args)
+        kernel = AnalyticKernel(self.dt, self.ap, self.X, self.aux, self.dynamics, self.ground, self.tyres,
+                                self.contact, self.actuators, self.environment, self.status, self.sensor_tap.arrays(),
+                                self.clock, self._row, self._mjcf, self._qpos, self._qvel)
         return LoopArgs(kernel, self.cmd, self._row, self._qpos, self._qvel, self.status, self.warnings, None)
 
     def _advance_ode(self, n: int) -> int:
@@ -262,17 +258,20 @@ class AnalyticPlant(TyreSoilPlant):
 
     def observe(self) -> np.ndarray:
         """The plant's signals at the current state, in `agro_mj.plants.layout.PLANT_COLUMNS` order."""
-        observe_row(*self._observe_args)
+        observe_row(self.ap, self.X, self.aux, self.cs, self.diag, self.motor, self.brake, self._row)
         return self._row
 
     def qpos(self) -> np.ndarray:
         """The MJCF qpos of this pose (render the analytic run on the same model)."""
-        mjcf_qpos(*self._qpos_args)
+        adr = self._mjcf
+        mjcf_qpos(self.ap, self.X, self.aux, adr.qpos_susp, adr.qpos_steer, adr.qpos_wheel, adr.qpos_camber,
+                  self._qpos)
         return self._qpos.copy()
 
     def qvel(self) -> np.ndarray:
         """The MJCF qvel of this motion (free joint: world linear, body angular velocity)."""
-        mjcf_qvel(*self._qvel_args)
+        adr = self._mjcf
+        mjcf_qvel(self.ap, self.X, self.aux, adr.dof_susp, adr.dof_steer, adr.dof_wheel, adr.dof_camber, self._qvel)
         return self._qvel.copy()
 
     def energy(self) -> float:

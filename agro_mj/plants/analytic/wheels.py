@@ -80,7 +80,7 @@ def wheel_wrenches(R, ground, tyres, contact, work, spin, dt, commit, penetratio
     False the tyre's penetration-rate damping is off (ODE right-hand sides).
     Returns (bad wheel or -1, bogged-wheel mask) as the kernel."""
     if not penetration_damping:
-        cstate = contact[0]
+        cstate = contact.state
         for k in range(4):
             cstate[k, ST_DELTA] = 0.0
     bad, bogged = wheels_on_ground(ground, tyres, contact, work, spin, dt, commit)
