@@ -49,7 +49,8 @@ def test_is_random_names_the_presets_with_a_seeded_layer():
 
 
 def test_a_seed_on_a_terrain_that_is_not_random_is_refused():
-    from agro_mj.run.description import TerrainSeedError, describe
+    from agro_mj.run.description import describe
+    from agro_mj.run.ground import TerrainSeedError
 
     with pytest.raises(TerrainSeedError, match="not random"):
         describe("straight", terrain="flat", terrain_seed=3)

@@ -26,7 +26,7 @@ from agro_mj.fit.data import Column, FitDataError, check_rows, max_above, max_be
 from agro_mj.fit.lsq import solve
 from agro_mj.fit.tyre_stages import MODEL_COEFFICIENTS, STAGE_NAMES, STAGES, bounds, data_tags, select_rows
 from agro_mj.tyre import MagicFormula, TirFile, write_tir
-from agro_mj.tyre.magic_formula import pack
+from agro_mj.tyre.packing import pack
 from agro_mj.tyre.tir_writer import section_of
 
 TYRE_COLUMNS = (

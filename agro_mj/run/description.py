@@ -57,10 +57,10 @@ from agro_mj.scenarios import MAX_DURATION
 from agro_mj.run.sensor_run import resolve_sensors
 from agro_mj.vehicle import Vehicle, load
 from agro_mj.vehicle.sensor_spec import SensorSuite
-from agro_mj.run.terrain_files import check_file_options, option_error, split_terrain_options
-from agro_mj.terrain.geotiff import TerrainOptionError
-from agro_mj.terrain.presets import Terrain, is_file_terrain, is_random, load_terrain
-from agro_mj.terrain.soil import Soil, get_soil
+from agro_mj.run.ground import resolve_ground, scenario_ground
+from agro_mj.run.terrain_files import split_terrain_options
+from agro_mj.terrain.presets import Terrain, is_file_terrain
+from agro_mj.terrain.soil import Soil
 from agro_mj.terrain.soilmap import SoilMap
 
 RUN_SET_OPTIONS = ("vehicle", "terrain", "soil_map", "dt", "resistances", "ruts", "tyre_pressure", "wind",
@@ -74,10 +74,6 @@ MAX_ROWS = 1_000_000
 """Rows one run's table may hold, all passes (`MAX_DURATION` at the default 100 Hz is 360 001)."""
 BYTES_PER_ROW = 8 * 90
 """Memory of one row [B]: the signals, the commands and the MJCF pose, float64."""
-
-
-class TerrainSeedError(scenarios.ScenarioParameterError):
-    """A terrain seed that cannot be used (not an integer, or a terrain with no random layer)."""
 
 
 @dataclass(frozen=True)
@@ -247,8 +243,8 @@ def describe(
     passes = int(setup.passes)
     _check_size(duration, passes, float(output_rate))
     turn_slip = _resolve_turn_slip(v, params["turn_slip"])
-    ground, soil_map, name, args = _resolve_ground(_scenario_ground(setup, params), terrain, soil, terrain_seed,
-                                                   file_options)
+    ground, soil_map, name, args = resolve_ground(scenario_ground(setup, params), terrain, soil, terrain_seed,
+                                                  file_options)
     return RunDescription(
         scenario=scenario, model=model, vehicle=v, terrain=ground, soil_map=soil_map, terrain_name=name,
         terrain_args=MappingProxyType(dict(args)), terrain_seed=None if terrain_seed is None else int(terrain_seed),
@@ -262,14 +258,6 @@ def describe(
         driver=setup.driver, plant_options=options, plant_edit=plant_edit, sensors=suite,
         soil_model=str(params["soil_model"]), hitch=setup.hitch,
     )
-
-
-def _scenario_ground(setup, params: Mapping) -> tuple:
-    """(terrain, its arguments, soil) of the scenario's ground with the run values ``terrain``
-    and ``soil`` of its parameters (``--set terrain=``) over the scenario's own."""
-    terrain = setup.terrain if params["terrain"] is None else params["terrain"]
-    args = dict(setup.terrain_args) if params["terrain"] is None else {}
-    return terrain, args, setup.soil if params["soil"] is None else params["soil"]
 
 
 def plant_class(model: str):
@@ -350,7 +338,7 @@ def _inflation_pressure(v: Vehicle) -> float:
 def _resolve_turn_slip(v: Vehicle, value: str) -> bool:
     """The ``turn_slip`` parameter ("auto", "on", "off") for this vehicle's tyre file."""
     from agro_mj.tyre import MagicFormula
-    from agro_mj.tyre.magic_formula import turn_slip_problem
+    from agro_mj.tyre.packing import turn_slip_problem
 
     tyre = MagicFormula.shared(v.tyre_path)
     if value == "auto":
@@ -358,46 +346,6 @@ def _resolve_turn_slip(v: Vehicle, value: str) -> bool:
     if value == "on" and not tyre.turn_slip:
         raise scenarios.ScenarioParameterError("turn_slip", value, turn_slip_problem(tyre.tir), "auto, off")
     return value == "on"
-
-
-def _resolve_ground(scenario_ground: tuple, terrain, soil, seed, file_options: dict) -> tuple[Terrain, SoilMap, str,
-                                                                                             dict]:
-    """The terrain, the soil map, the terrain's name and its arguments (a preset's, or a
-    terrain file's options); ``terrain`` and ``soil`` override the scenario's
-    (``scenario_ground``: terrain, arguments, soil; names or objects); the terrain's own soil
-    map wins over the scenario's soil, an explicit ``soil`` over both."""
-    if file_options:
-        check_file_options(terrain, file_options)
-    if isinstance(terrain, Terrain):
-        if seed is not None:
-            raise TerrainSeedError("terrain_seed", seed, "a Terrain object cannot be seeded",
-                                   "a seed with a terrain given by name")
-        ground, args = terrain, {}
-    else:
-        name, args = (terrain, dict(file_options)) if terrain else (scenario_ground[0], scenario_ground[1])
-        try:
-            ground = load_terrain(name, **args) if seed is None else _seeded_terrain(str(name),
-                                                                                     tuple(sorted(args.items())), seed)
-        except TerrainOptionError as exc:  # a GeoTIFF option: named as its run key (terrain_nodata ...)
-            raise option_error(exc) from None
-    soil_obj = soil if isinstance(soil, Soil) else None
-    soil_name = str(soil) if isinstance(soil, (str, Path)) else scenario_ground[2]
-    if soil_obj is None and soil_name is not None:
-        soil_obj = get_soil(soil_name)
-    if ground.soil_map is not None and soil is None:
-        return ground, ground.soil_map, ground.name, args
-    return ground, ground.resolve_soil_map(soil_obj), ground.name, args
-
-
-def _seeded_terrain(name: str, args: tuple, seed) -> Terrain:
-    """The terrain generated with ``seed`` (cached per process by `load_terrain`: the plants
-    copy the ground before writing ruts into it, so a cached terrain is never changed)."""
-    if isinstance(seed, bool) or (not isinstance(seed, int) and not (hasattr(seed, "__index__"))):
-        raise TerrainSeedError("seed", seed, "not an integer", "an integer")
-    if not is_random(name):
-        raise TerrainSeedError("seed", seed, f"terrain {name!r} is not random (none of its layers takes a seed)",
-                               "a seed with a random terrain, such as terrain=iso_c")
-    return load_terrain(name, **dict(args), seed=int(seed))
 
 
 def _plain(value):

@@ -73,7 +73,7 @@ TURN_SLIP_NAMES = _TURN_SLIP
 #: M_zphiinf ~ QCRP1): a file carrying them has turn slip on by default.
 TURN_SLIP_REQUIRED = ("PHYP1", "PHYP2", "QCRP1", "QDRP1")
 
-#: Constants computed at pack time (``agro_mj.tyre.magic_formula.pack``).
+#: Constants computed at pack time (``agro_mj.tyre.packing.pack``).
 DERIVED_NAMES = (
     "DRV_FZ0P",        # LFZO * FNOMIN [N]
     "DRV_INV_FZ0P",    # 1 / (LFZO * FNOMIN) [1/N]

@@ -76,7 +76,7 @@ def check_tyre(tyre_path: Path, where: str):
     ``where``, the field that names it) unless it reads and its sizes, nominal load and
     validity ranges are usable: UNLOADED_RADIUS, WIDTH, FNOMIN, LONGVL > 0, FZMIN < FZMAX
     (`agro_mj.tyre.probe.check_ranges`, the check the plants' tyre makes)."""
-    from agro_mj.tyre.magic_formula import pack
+    from agro_mj.tyre.packing import pack
     from agro_mj.tyre.probe import check_ranges
     from agro_mj.tyre.tir import TirError, read_tir
 

@@ -13,7 +13,7 @@ import pytest
 from agro_mj.tyre import MagicFormula, read_tir
 from agro_mj.tyre import kernel
 from agro_mj.tyre import params as tp
-from agro_mj.tyre.magic_formula import pack, turn_slip_problem
+from agro_mj.tyre.packing import pack, turn_slip_problem
 
 
 @pytest.fixture(scope="module")

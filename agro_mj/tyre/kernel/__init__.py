@@ -3,7 +3,7 @@
 Equations: Pacejka & Besselink, *Tire and Vehicle Dynamics*, 3rd ed. (2012), §4.3.2
 (4.E1-4.E78), with the MF 6.1 inflation-pressure terms of Besselink, Schmeitz & Pacejka
 (2010), and turn slip (the zeta factors of §4.3.3) when the packed set has it on
-(``P[I_DRV_TURN_SLIP]``, `agro_mj.tyre.magic_formula.pack`). Axes and slips ISO-W as
+(``P[I_DRV_TURN_SLIP]``, `agro_mj.tyre.packing.pack`). Axes and slips ISO-W as
 MFeval: x forward along the wheel heading, y left, z up; kappa = (Omega*Re - Vcx)/|Vcx|,
 tan(alpha) = Vcy/|Vcx|; with PKY1 < 0 (the usual fit) a positive alpha gives a negative
 Fy. Units SI.
