@@ -187,11 +187,35 @@ def tyre_soil_load_k(P, delta, r0, b, z_ground, z_max, p_tyre):
     return 2.0 * a * b * p_tyre + _arc_load(P, delta, r0, b, z_ground, max(z_max - z, 0.0), a), z, a
 
 
-# the memo of `tyre_soil_capacity_k`, one float64 row per wheel: whether it holds a value, the
-# inputs it holds it for (r0, b, z_ground, p_tyre, the soil's packed parameters) and the
-# outputs of `tyre_soil_load_k` at delta = r0 and no memory (load, sinkage, rigid mode)
+# the memo of `tyre_soil_capacity_k`, one float64 row per wheel: its key (whether it holds a
+# value, the inputs it holds it for: r0, b, z_ground, p_tyre; `memo_holds`), the outputs of
+# `tyre_soil_load_k` at delta = r0 and no memory (load, sinkage, rigid mode) and the soil's
+# packed parameters of the key. `agro_mj.terrain.wong_reece.wr_capacity_k`'s memo starts with
+# the same key.
 M_VALID, M_R0, M_B, M_ZG, M_PTYRE, M_LOAD, M_Z, M_RIGID, M_SOIL = range(9)
+N_MEMO_KEY = M_PTYRE + 1
 N_CAPACITY_MEMO = M_SOIL + N_SOIL_PARAMS
+
+
+@njit(cache=True)
+def memo_holds(memo, soil_at, P, r0, b, z_ground, p_tyre):
+    """Whether a capacity memo holds its value for these inputs: its key (``M_VALID`` ..
+    ``M_PTYRE``) and the soil's packed parameters ``P`` at ``memo[soil_at:]``."""
+    same = (memo[M_VALID] > 0.5 and memo[M_R0] == r0 and memo[M_B] == b and memo[M_ZG] == z_ground
+            and memo[M_PTYRE] == p_tyre)
+    i = 0
+    while same and i < N_SOIL_PARAMS:
+        same = memo[soil_at + i] == P[i]
+        i += 1
+    return same
+
+
+@njit(cache=True)
+def memo_keep(memo, soil_at, P, r0, b, z_ground, p_tyre):
+    """Mark a capacity memo as holding its value for these inputs (`memo_holds`)."""
+    memo[M_VALID], memo[M_R0], memo[M_B], memo[M_ZG], memo[M_PTYRE] = 1.0, r0, b, z_ground, p_tyre
+    for i in range(N_SOIL_PARAMS):
+        memo[soil_at + i] = P[i]
 
 
 @njit(cache=True)
@@ -205,19 +229,11 @@ def tyre_soil_capacity_k(P, r0, b, z_ground, z_max, p_tyre, memo):
     z_max <= r0 (the rim pressed to r0 lies deeper), and in the elastic mode z_max <= the
     flat's sinkage without ruts (its closed form, unless z_max already carries p_tyre), or
     z_max = 0 on rutted ground (the bisection reads z_max). Otherwise it computes the law."""
-    same = (memo[M_VALID] > 0.5 and memo[M_R0] == r0 and memo[M_B] == b and memo[M_ZG] == z_ground
-            and memo[M_PTYRE] == p_tyre)
-    i = 0
-    while same and i < N_SOIL_PARAMS:
-        same = memo[M_SOIL + i] == P[i]
-        i += 1
-    if not same:
+    if not memo_holds(memo, M_SOIL, P, r0, b, z_ground, p_tyre):
         load, z, _ = tyre_soil_load_k(P, r0, r0, b, z_ground, 0.0, p_tyre)
-        memo[M_VALID], memo[M_R0], memo[M_B], memo[M_ZG], memo[M_PTYRE] = 1.0, r0, b, z_ground, p_tyre
         memo[M_LOAD], memo[M_Z] = load, z
         memo[M_RIGID] = 1.0 if soil_pressure_k(P, r0, b, z_ground, r0) <= p_tyre else 0.0
-        for i in range(N_SOIL_PARAMS):
-            memo[M_SOIL + i] = P[i]
+        memo_keep(memo, M_SOIL, P, r0, b, z_ground, p_tyre)
     reuse = z_max <= r0
     if reuse and memo[M_RIGID] < 0.5 and z_max > 0.0:
         if not (z_max <= memo[M_Z]) or z_ground > 0.0:

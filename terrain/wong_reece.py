@@ -49,8 +49,8 @@ import math
 import numpy as np
 from numba import njit
 
-from agro_mj.terrain.soil_laws import (N_SOIL_PARAMS, S_C, S_C1, S_C2, S_K, S_REBOUND, S_SLIP_SINKAGE, S_TANPHI,
-                                       sinkage_at_pressure_k, soil_pressure_k)
+from agro_mj.terrain.soil_laws import (N_MEMO_KEY, N_SOIL_PARAMS, S_C, S_C1, S_C2, S_K, S_REBOUND, S_SLIP_SINKAGE,
+                                       S_TANPHI, memo_holds, memo_keep, sinkage_at_pressure_k, soil_pressure_k)
 
 N_NODES = 6
 _X, _W = np.polynomial.legendre.leggauss(N_NODES)
@@ -190,9 +190,9 @@ def wr_static_load_k(P, delta, r0, b, z_ground, s_max, p_tyre):
     return out[WR_LOAD], max(delta - rho, 0.0), math.sqrt(max(2.0 * r0 * rho - rho * rho, 0.0))
 
 
-# the memo of `wr_capacity_k`, one float64 row per wheel: whether it holds a value, its inputs
-# (r0, b, z_ground, p_tyre, the soil's packed parameters) and the load
-C_VALID, C_R0, C_B, C_ZG, C_PTYRE, C_LOAD, C_SOIL = range(7)
+# the memo of `wr_capacity_k`, one float64 row per wheel: the capacity memos' key
+# (`agro_mj.terrain.soil_laws.memo_holds`), the load and the soil's packed parameters of the key
+C_LOAD, C_SOIL = N_MEMO_KEY, N_MEMO_KEY + 1
 N_WR_MEMO = C_SOIL + N_SOIL_PARAMS
 
 
@@ -204,17 +204,9 @@ def wr_capacity_k(P, r0, b, z_ground, z_max, p_tyre, memo):
     so the memo ``memo`` (`N_WR_MEMO`) keeps the value for its other inputs."""
     if z_max > r0:
         return wr_static_load_k(P, r0, r0, b, z_ground, z_max, p_tyre)[0]
-    same = (memo[C_VALID] > 0.5 and memo[C_R0] == r0 and memo[C_B] == b and memo[C_ZG] == z_ground
-            and memo[C_PTYRE] == p_tyre)
-    i = 0
-    while same and i < N_SOIL_PARAMS:
-        same = memo[C_SOIL + i] == P[i]
-        i += 1
-    if not same:
+    if not memo_holds(memo, C_SOIL, P, r0, b, z_ground, p_tyre):
         memo[C_LOAD] = wr_static_load_k(P, r0, r0, b, z_ground, 0.0, p_tyre)[0]
-        memo[C_VALID], memo[C_R0], memo[C_B], memo[C_ZG], memo[C_PTYRE] = 1.0, r0, b, z_ground, p_tyre
-        for i in range(N_SOIL_PARAMS):
-            memo[C_SOIL + i] = P[i]
+        memo_keep(memo, C_SOIL, P, r0, b, z_ground, p_tyre)
     return memo[C_LOAD]
 
 

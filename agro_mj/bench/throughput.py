@@ -5,10 +5,10 @@ from __future__ import annotations
 import itertools
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from agro_mj.bench.steps import CHUNK, RollingState
+from agro_mj.bench.sweep import pool_sweeps, warmed_pools
 from agro_mj.bench.timing import best, interleaved, ratio
 
 SWEEP_RUNS = 64
@@ -47,31 +47,19 @@ def bench_batch_sweep(quick: bool = False) -> dict:
     of 64 (quick: 8) ``straight`` runs of 1 s on the multibody plant on hard ground (speeds 0.5 ..
     4.28 m/s), files and summary included, on a warmed local pool of 1 and 2 workers, over
     (workers x the 10 s (quick: 2 s) hard-ground dlc's real-time factor, ``dlc_rtf_multibody``'s run,
-    timed in the same interleaved rounds). Targets: at least 0.8 and 0.75. Also
-    ``sweep_batch_sim_s_per_s_1`` / ``_2``, the sweeps' own rates. Best of 3 (quick: 1)."""
+    timed in the same interleaved rounds; pool start-up excluded, `agro_mj.bench.sweep.warmed_pools`).
+    Targets: at least 0.8 and 0.75. Also ``sweep_batch_sim_s_per_s_1`` / ``_2``, the sweeps' own
+    rates. Best of 3 (quick: 1)."""
     import agro_mj
     from agro_mj.run.description import describe
-    from agro_mj.sweep import _warm_worker, sweep
 
     n, batch, dlc_s, rounds = (8, 4, 2.0, 1) if quick else (SWEEP_RUNS, 16, 10.0, 3)
     grid = {"speed": [round(0.5 + 0.06 * i, 2) for i in range(n)]}
     dlc = describe("dlc", duration=dlc_s)
-    with tempfile.TemporaryDirectory(prefix="agro-mj-bench-batch-") as tmp, \
-            ProcessPoolExecutor(max_workers=1, initializer=_warm_worker) as pool1, \
-            ProcessPoolExecutor(max_workers=2, initializer=_warm_worker) as pool2:
-        pools = {1: pool1, 2: pool2}
-        for workers, pool in pools.items():
-            list(pool.map(time.sleep, [0.5] * workers))  # every worker started and warmed
-            sweep("straight", {"speed": [1.0, 2.0]}, Path(tmp) / f"warm{workers}", executor=pool, progress=False,
-                  duration=0.1, soil="hard", batch=2, threads=1)  # the batched kernels, this process's writes
-        folders = itertools.count()
-
-        def one(workers):
-            sweep("straight", grid, Path(tmp) / f"w{workers}-{next(folders)}", executor=pools[workers],
-                  workers=workers, progress=False, duration=1.0, soil="hard", batch=batch, threads=1)
-
-        times = interleaved({"dlc": lambda: agro_mj.simulate(dlc), **{str(w): (lambda w=w: one(w)) for w in pools}},
-                            rounds, warm_up=False)
+    # the warm-up sweep runs the batched kernels too
+    with warmed_pools("agro-mj-bench-batch-", soil="hard", batch=2, threads=1) as (tmp, pools):
+        sweeps = pool_sweeps(tmp, pools, grid, soil="hard", batch=batch, threads=1)
+        times = interleaved({"dlc": lambda: agro_mj.simulate(dlc), **sweeps}, rounds, warm_up=False)
     out = {}
     for w in pools:
         out[f"sweep_batch_sim_s_per_s_{w}"] = round(n * 1.0 / best(times, str(w)), 1)

@@ -7,7 +7,6 @@ Each command mirrors a function of `agro_mj.fit`; ``--plot`` draws with
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import click
@@ -16,7 +15,8 @@ from agro_mj import constants as C
 from agro_mj.cli.numbers import Number
 from agro_mj.cli import figures
 from agro_mj.cli.fit_synthetic import synthetic
-from agro_mj.cli.json_output import echo_json, json_option
+from agro_mj.cli.fit_output import echo_soil_estimates, fail, report
+from agro_mj.cli.json_output import json_option
 from agro_mj.plants.registry import PLANTS
 
 _FIGURE_SUFFIXES = (".png", ".pdf", ".svg")
@@ -41,15 +41,6 @@ def _check_plot(plot) -> None:
 
 def _names(value: str | None) -> tuple[str, ...] | None:
     return None if value is None else tuple(v.strip() for v in value.split(",") if v.strip())
-
-
-def _fail(exc: Exception, hints: dict):
-    """Bad input (exit 2, naming its option: ``hints`` {error type: option}); a fault (exit 1)."""
-    from agro_mj.cli.options import refusal_types, refuse
-
-    if isinstance(exc, refusal_types()):
-        raise refuse(exc, hints=hints) from exc
-    raise click.ClickException(str(exc).strip("'\"")) from exc
 
 
 def _inputs(outputs: dict, files: dict, others: dict | None = None) -> None:
@@ -136,24 +127,20 @@ def tyre_command(data, base, out, as_json, plot, validate, stages, loss, f_scale
         if plot:
             doc["plot"] = str(figures.fit_tyre(result, read_tyre_data(data, result.tyre), plot))
     except (FitDataError, TirError, VehicleError, ValueError) as exc:
-        _fail(exc, {FitDataError: "DATA", TirError: "--base", VehicleError: "--vehicle"})
-    if as_json:
-        echo_json(doc)
-        return
-    click.echo(f"fitted {len(result.fitted)} coefficients to {data} ({result.points} points) from {base}; "
-               f"{len(result.kept)} model coefficients kept")
-    click.echo(f"  {'stage':<13} {'channel':<7} {'points':>6} {'fitted':>6}  nRMSE")
-    for s in result.stages:
-        tail = f"skipped: {s.skipped}" if s.skipped else f"{100 * s.nrmse:.2f} %"
-        click.echo(f"  {s.name:<13} {s.channel:<7} {s.points:>6} {len(s.fitted):>6}  {tail}")
-    click.echo(f"  fitted data: nRMSE {_percent(result.nrmse)}")
-    if validate:
-        click.echo(f"  {validate}: nRMSE {_percent(doc['validation']['nrmse'])}")
-    for note in result.notes:
-        click.echo(f"  note: {note}")
-    for key in ("out", "vehicle", "plot"):
-        if key in doc:
-            click.echo(f"wrote {doc[key]}")
+        fail(exc, {FitDataError: "DATA", TirError: "--base", VehicleError: "--vehicle"})
+
+    def body():
+        click.echo(f"fitted {len(result.fitted)} coefficients to {data} ({result.points} points) from {base}; "
+                   f"{len(result.kept)} model coefficients kept")
+        click.echo(f"  {'stage':<13} {'channel':<7} {'points':>6} {'fitted':>6}  nRMSE")
+        for s in result.stages:
+            tail = f"skipped: {s.skipped}" if s.skipped else f"{100 * s.nrmse:.2f} %"
+            click.echo(f"  {s.name:<13} {s.channel:<7} {s.points:>6} {len(s.fitted):>6}  {tail}")
+        click.echo(f"  fitted data: nRMSE {_percent(result.nrmse)}")
+        if validate:
+            click.echo(f"  {validate}: nRMSE {_percent(doc['validation']['nrmse'])}")
+
+    report(doc, as_json, body, result.notes, (doc.get(k) for k in ("out", "vehicle", "plot")))
 
 
 @fit.command("soil")
@@ -219,27 +206,21 @@ def soil_command(plate, shear, wheel, radius, width, load, out, as_json, plot, v
             doc["plot"] = str(figures.fit_soil(result, read_plate(plate) if plate else None,
                                                         read_shear(shear) if shear else None, plot))
     except (FitDataError, KeyError, ValueError) as exc:
-        _fail(exc, {SoilFileError: "--base", UnknownSoilError: "--base"})
-    if as_json:
-        echo_json(doc)
-        return
-    click.echo(f"soil {result.soil.name!r} (95 % intervals):")
-    for key, e in result.estimates.items():
-        shown = (math.degrees(e.value), math.degrees(e.low), math.degrees(e.high), "deg") if key == "phi" else \
-            (e.value, e.low, e.high, e.unit)
-        click.echo(f"  {key:<5} {shown[0]:>12.6g}  [{shown[1]:.6g}, {shown[2]:.6g}] {shown[3]}")
-    if result.kept:
-        click.echo(f"  kept from {base}: {', '.join(result.kept)}")
-    for label, rms in (("plate", result.plate_rms), ("shear", result.shear_rms)):
-        if rms is not None:
-            click.echo(f"  {label} tests: RMS misfit {100 * rms:.2f} % of each test's peak")
-    for row in doc.get("validation", {}).get("plate_rms_rel", []):
-        click.echo(f"  {validate}: plate {row['width']:.4g} m predicted with {100 * row['rms_rel']:.2f} % RMS error")
-    for note in result.notes:
-        click.echo(f"  note: {note}")
-    for key in ("out", "plot"):
-        if key in doc:
-            click.echo(f"wrote {doc[key]}")
+        fail(exc, {SoilFileError: "--base", UnknownSoilError: "--base"})
+
+    def body():
+        click.echo(f"soil {result.soil.name!r} (95 % intervals):")
+        echo_soil_estimates(result.estimates)
+        if result.kept:
+            click.echo(f"  kept from {base}: {', '.join(result.kept)}")
+        for label, rms in (("plate", result.plate_rms), ("shear", result.shear_rms)):
+            if rms is not None:
+                click.echo(f"  {label} tests: RMS misfit {100 * rms:.2f} % of each test's peak")
+        for row in doc.get("validation", {}).get("plate_rms_rel", []):
+            click.echo(f"  {validate}: plate {row['width']:.4g} m predicted with {100 * row['rms_rel']:.2f} % RMS "
+                       "error")
+
+    report(doc, as_json, body, result.notes, (doc.get("out"), doc.get("plot")))
 
 
 @fit.command("vehicle")
@@ -283,19 +264,17 @@ def vehicle_command(log, params, out, model, vehicle, terrain, soil, signals, in
         if plot:
             doc["plot"] = str(figures.fit_vehicle(result, read_log(log, _names(signals)), plot))
     except (FitDataError, TirError, KeyError, ValueError) as exc:
-        _fail(exc, {FitDataError: "LOG", TirError: "--vehicle"})
-    if as_json:
-        echo_json(doc)
-        return
-    click.echo(f"{result.model} plant, {result.runs} runs ({result.nfev} least-squares iterations); 95 % intervals:")
-    for p in result.parameters:
-        e = result.estimates[p.name]
-        click.echo(f"  {p.name:<18} {e.value:>10.5g}  [{e.low:.5g}, {e.high:.5g}] {p.unit}  (base {p.base:.5g})")
-    e = result.speed0
-    click.echo(f"  {'initial speed':<18} {e.value:>10.5g}  [{e.low:.5g}, {e.high:.5g}] m/s")
-    click.echo(f"  nRMSE {_percent(result.nrmse)}")
-    for note in result.notes:
-        click.echo(f"  note: {note}")
-    click.echo(f"wrote {path} and {doc['vehicle']} (run --vehicle {doc['vehicle']})")
-    if plot:
-        click.echo(f"wrote {doc['plot']}")
+        fail(exc, {FitDataError: "LOG", TirError: "--vehicle"})
+
+    def body():
+        click.echo(f"{result.model} plant, {result.runs} runs ({result.nfev} least-squares iterations); "
+                   "95 % intervals:")
+        for p in result.parameters:
+            e = result.estimates[p.name]
+            click.echo(f"  {p.name:<18} {e.value:>10.5g}  [{e.low:.5g}, {e.high:.5g}] {p.unit}  (base {p.base:.5g})")
+        e = result.speed0
+        click.echo(f"  {'initial speed':<18} {e.value:>10.5g}  [{e.low:.5g}, {e.high:.5g}] m/s")
+        click.echo(f"  nRMSE {_percent(result.nrmse)}")
+
+    report(doc, as_json, body, result.notes,
+           (f"{path} and {doc.get('vehicle')} (run --vehicle {doc.get('vehicle')})", doc.get("plot")))

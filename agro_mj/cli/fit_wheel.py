@@ -2,18 +2,16 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import click
 
 from agro_mj.cli import figures
-from agro_mj.cli.json_output import echo_json
+from agro_mj.cli.fit_output import echo_soil_estimates, fail, report
 
 
 def wheel_command(wheel, radius, width, load, out, as_json, plot, base, name, loss, f_scale) -> None:
     """Fit, write the SOIL.toml (and the figure), print the estimates and the misfits."""
-    from agro_mj.cli.options import refusal_types, refuse
     from agro_mj.fit.data import FitDataError
     from agro_mj.fit.soil_wheel import fit_soil_wheel
     from agro_mj.terrain.soil import UnknownSoilError
@@ -29,24 +27,15 @@ def wheel_command(wheel, radius, width, load, out, as_json, plot, base, name, lo
         doc["out"] = str(result.write(out))
         if plot:
             doc["plot"] = str(figures.fit_soil_wheel(result, plot))
-    except (FitDataError, KeyError, ValueError) as exc:  # bad input exits 2 naming its option, a fault 1
-        if isinstance(exc, refusal_types()):
-            raise refuse(exc, options=("radius", "width", "load", "f_scale"),
-                         hints={SoilFileError: "--base", UnknownSoilError: "--base", FitDataError: "--wheel"}) from exc
-        raise click.ClickException(str(exc).strip("'\"")) from exc
-    if as_json:
-        echo_json(doc)
-        return
-    click.echo(f"soil {result.soil.name!r} from single-wheel tests (95 % intervals):")
-    for key, e in result.estimates.items():
-        shown = (math.degrees(e.value), math.degrees(e.low), math.degrees(e.high), "deg") if key == "phi" else \
-            (e.value, e.low, e.high, e.unit)
-        click.echo(f"  {key:<5} {shown[0]:>12.6g}  [{shown[1]:.6g}, {shown[2]:.6g}] {shown[3]}")
-    click.echo(f"  kept from {base}: {', '.join(result.kept)}")
-    click.echo(f"  RMS misfit: drawbar pull {result.drawbar_rms:.3g} N, sinkage {1000 * result.sinkage_rms:.3g} mm"
-               + (f"; torque (not fitted) {result.torque_rms:.3g} N m" if result.torque_rms is not None else ""))
-    for note in result.notes:
-        click.echo(f"  note: {note}")
-    for key in ("out", "plot"):
-        if key in doc:
-            click.echo(f"wrote {doc[key]}")
+    except (FitDataError, KeyError, ValueError) as exc:
+        fail(exc, {SoilFileError: "--base", UnknownSoilError: "--base", FitDataError: "--wheel"},
+             options=("radius", "width", "load", "f_scale"))
+
+    def body():
+        click.echo(f"soil {result.soil.name!r} from single-wheel tests (95 % intervals):")
+        echo_soil_estimates(result.estimates)
+        click.echo(f"  kept from {base}: {', '.join(result.kept)}")
+        click.echo(f"  RMS misfit: drawbar pull {result.drawbar_rms:.3g} N, sinkage {1000 * result.sinkage_rms:.3g} mm"
+                   + (f"; torque (not fitted) {result.torque_rms:.3g} N m" if result.torque_rms is not None else ""))
+
+    report(doc, as_json, body, result.notes, (doc.get("out"), doc.get("plot")))

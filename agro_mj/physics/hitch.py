@@ -15,6 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
+from agro_mj.physics.rotations import add_force_at, mat3t_vec
+
 # the packed hitch: final pull [N], its start [s] and ramp [s], the hitch point in the chassis
 # frame [m], the plant's clock [s]
 HITCH_PULL, HITCH_START, HITCH_RAMP, HITCH_X, HITCH_Y, HITCH_Z, HITCH_CLOCK = range(7)
@@ -60,16 +62,23 @@ def hitch_force(h, R):
 def add_hitch_wrench(h, R, origin, com, xfrc):
     """Add the load (`hitch_force`) and its moment about the centre of mass ``com`` [m, world] to
     ``xfrc`` (force, torque; world frame), the hitch point at ``origin`` + R·point (``origin``
-    the chassis frame's world position, ``R`` its rotation, row-major 9)."""
+    the chassis frame's world position, ``R`` its rotation, row-major 9): the multibody plant's."""
     fx, fy, fz = hitch_force(h, R)
     if fx == 0.0 and fy == 0.0:
         return
     a0 = origin[0] + R[0] * h[HITCH_X] + R[1] * h[HITCH_Y] + R[2] * h[HITCH_Z] - com[0]
     a1 = origin[1] + R[3] * h[HITCH_X] + R[4] * h[HITCH_Y] + R[5] * h[HITCH_Z] - com[1]
     a2 = origin[2] + R[6] * h[HITCH_X] + R[7] * h[HITCH_Y] + R[8] * h[HITCH_Z] - com[2]
-    xfrc[0] += fx
-    xfrc[1] += fy
-    xfrc[2] += fz
-    xfrc[3] += a1 * fz - a2 * fy
-    xfrc[4] += a2 * fx - a0 * fz
-    xfrc[5] += a0 * fy - a1 * fx
+    add_force_at(xfrc, a0, a1, a2, fx, fy, fz)
+
+
+@njit(cache=True)
+def add_hitch_body_wrench(h, R, g0, g1, g2, out):
+    """Add the load (`hitch_force`) in body axes and its moment about the centre of mass at
+    (g0, g1, g2) [m, chassis frame] to ``out[0:6]`` (force, moment; body axes): the analytic
+    plant's."""
+    fx, fy, fz = hitch_force(h, R)
+    if fx == 0.0 and fy == 0.0:
+        return
+    b0, b1, b2 = mat3t_vec(R, 0, fx, fy, fz)
+    add_force_at(out, h[HITCH_X] - g0, h[HITCH_Y] - g1, h[HITCH_Z] - g2, b0, b1, b2)

@@ -81,3 +81,15 @@ def mat3t_vec(M, off, x0, x1, x2):
     return (M[off] * x0 + M[off + 3] * x1 + M[off + 6] * x2,
             M[off + 1] * x0 + M[off + 4] * x1 + M[off + 7] * x2,
             M[off + 2] * x0 + M[off + 5] * x1 + M[off + 8] * x2)
+
+
+@njit(cache=True)
+def add_force_at(out, r0, r1, r2, f0, f1, f2):
+    """Add the force f and its moment r x f about the reference point (``r``: the point the
+    force acts at, from the reference point) to the wrench ``out[0:6]`` (force, moment)."""
+    out[0] += f0
+    out[1] += f1
+    out[2] += f2
+    out[3] += r1 * f2 - r2 * f1
+    out[4] += r2 * f0 - r0 * f2
+    out[5] += r0 * f1 - r1 * f0

@@ -3,7 +3,9 @@
 as a text replacement in one source file, with the test files that cover that law.
 
 Adding a mutation is one line: ``M(name, law, file, old, new, TESTS)`` (``old`` must occur
-exactly once in ``file``; a tuple of ``(old, new)`` pairs replaces several places at once).
+exactly once in ``file``; a tuple of ``(old, new)`` pairs replaces several places at once);
+``x105(name, law, file, old, term, TESTS)`` scales ``term`` of ``old`` by 1.05 and
+``threshold(name, CONSTANT, old, new, TESTS)`` moves an event threshold.
 ``pending=`` names what a mutation waits for (a law being written elsewhere): it is listed,
 not run; ``note=`` is printed beside its result.
 """
@@ -29,6 +31,16 @@ class M:
         return self.old if isinstance(self.old, tuple) else ((self.old, self.new),)
 
 
+def x105(name: str, law: str, path: str, old: str, term: str, tests: tuple[str, ...]) -> M:
+    """``term`` of the law ``old`` (its first occurrence) scaled by 1.05."""
+    return M(name, law, path, old, old.replace(term, "1.05 * " + term, 1), tests)
+
+
+def threshold(name: str, constant: str, old: str, new: str, tests: tuple[str, ...]) -> M:
+    """An event threshold ``constant`` of `agro_mj.run.events` moved from ``old`` to ``new``."""
+    return M(name, "events", EVENTS_PY, f"{constant} = {old}\n", f"{constant} = {new}\n", tests)
+
+
 TYRE = ("tests/tyre",)
 TYRE_VEHICLE = TYRE + ("tests/plants/test_plant_physics.py", "tests/plants/test_vehicle_references.py")
 SOIL = ("tests/terrain", "tests/plants/test_plant_physics.py", "tests/plants/test_farmland_physics.py")
@@ -45,6 +57,10 @@ DYNAMICS = "agro_mj/plants/analytic/dynamics.py"
 EVENTS_PY = "agro_mj/run/events.py"
 WONG_REECE_PY = "terrain/wong_reece.py"
 WONG_REECE = ("tests/terrain/test_wong_reece.py",)
+WR_STRESS = "sig = min(soil_pressure_k(P, s, b, z_ground, s + dz), p_tyre)"
+TURN_SLIP = "agro_mj/tyre/kernel/turn_slip.py"
+RELAXATION = "agro_mj/tyre/kernel/relaxation.py"
+VERTICAL = "agro_mj/tyre/kernel/vertical.py"
 
 MUTATIONS = (
     # tyre forces and moments (MF 6.1, 4.E9-4.E78)
@@ -52,53 +68,42 @@ MUTATIONS = (
       "* (1.0 - P[I_PDX3] * gamma * gamma) * lmux * 1.05)", TYRE),
     M("cornering stiffness x1.05", "tyre forces", COMMON, "* math.sin(P[I_PKY4] * math.atan(fz * P[I_DRV_INV_FZ0P] / den)) * P[I_LKY])",
       "* math.sin(P[I_PKY4] * math.atan(fz * P[I_DRV_INV_FZ0P] / den)) * P[I_LKY] * 1.05)", TYRE_VEHICLE),
-    M("pneumatic trail x1.05", "tyre moments", FORCES, "t = dtr * math.cos(", "t = 1.05 * dtr * math.cos(", TYRE),
-    M("residual torque x1.05", "tyre moments", FORCES, "mzr = dr * w * _cos_atan(br * alpha_r_eq)",
-      "mzr = 1.05 * dr * w * _cos_atan(br * alpha_r_eq)", TYRE),
-    M("overturning couple x1.05", "tyre moments", FORCES, "mx = (r0 * fzc * P[I_LMX] * (", "mx = 1.05 * (r0 * fzc * P[I_LMX] * (",
-      TYRE_VEHICLE),
+    x105("pneumatic trail x1.05", "tyre moments", FORCES, "t = dtr * math.cos(", "dtr", TYRE),
+    x105("residual torque x1.05", "tyre moments", FORCES, "mzr = dr * w * _cos_atan(br * alpha_r_eq)", "dr", TYRE),
+    x105("overturning couple x1.05", "tyre moments", FORCES, "mx = (r0 * fzc * P[I_LMX] * (", "(r0", TYRE_VEHICLE),
     M("rolling resistance x1.05", "tyre moments", FORCES, "my = -r0 * P[I_FNOMIN] * P[I_LMY] * (",
       "my = -1.05 * r0 * P[I_FNOMIN] * P[I_LMY] * (", TYRE_VEHICLE),
     # combined slip (4.E50-4.E67)
-    M("combined Fx weight x1.05", "combined slip", FORCES, "fx = _weight(bxa, P[I_RCX1], exa, P[I_RHX1], ta) * fx0",
-      "fx = 1.05 * _weight(bxa, P[I_RCX1], exa, P[I_RHX1], ta) * fx0", TYRE),
-    M("combined Fy weight x1.05", "combined slip", FORCES, "fy = gyk * fy0 + svyk", "fy = 1.05 * gyk * fy0 + svyk", TYRE),
-    M("SVyk x1.05", "combined slip", FORCES, "svyk = dvyk * math.sin(", "svyk = 1.05 * dvyk * math.sin(", TYRE),
+    x105("combined Fx weight x1.05", "combined slip", FORCES, "fx = _weight(bxa, P[I_RCX1], exa, P[I_RHX1], ta) * fx0",
+         "_weight", TYRE),
+    x105("combined Fy weight x1.05", "combined slip", FORCES, "fy = gyk * fy0 + svyk", "gyk", TYRE),
+    x105("SVyk x1.05", "combined slip", FORCES, "svyk = dvyk * math.sin(", "dvyk", TYRE),
     # turn slip (4.75-4.106)
-    M("zeta2 spin factor x1.05", "turn slip", "agro_mj/tyre/kernel/turn_slip.py",
-      "z2 = _cos_atan(byp * (r0phi", "z2 = _cos_atan(1.05 * byp * (r0phi", TYRE),
-    M("turning moment x1.05", "turn slip", "agro_mj/tyre/kernel/turn_slip.py", "drp = ddrp * math.sin(",
-      "drp = 1.05 * ddrp * math.sin(", TYRE),
+    x105("zeta2 spin factor x1.05", "turn slip", TURN_SLIP, "z2 = _cos_atan(byp * (r0phi", "byp", TYRE),
+    x105("turning moment x1.05", "turn slip", TURN_SLIP, "drp = ddrp * math.sin(", "ddrp", TYRE),
     # relaxation (2010 paper Eqs. 17-19)
-    M("sigma_kappa x1.05", "relaxation", "agro_mj/tyre/kernel/relaxation.py", "sk = abs(kxk) / max(cx, 0.01 * cx0)",
-      "sk = 1.05 * abs(kxk) / max(cx, 0.01 * cx0)", TYRE),
-    M("sigma_alpha x1.05", "relaxation", "agro_mj/tyre/kernel/relaxation.py", "sa = abs(kya) / max(cy, 0.01 * cy0)",
-      "sa = 1.05 * abs(kya) / max(cy, 0.01 * cy0)", TYRE),
+    x105("sigma_kappa x1.05", "relaxation", RELAXATION, "sk = abs(kxk) / max(cx, 0.01 * cx0)", "abs", TYRE),
+    x105("sigma_alpha x1.05", "relaxation", RELAXATION, "sa = abs(kya) / max(cy, 0.01 * cy0)", "abs", TYRE),
     # vertical (2010 paper Eqs. 1, 7, 20)
-    M("vertical force x1.05", "vertical", "agro_mj/tyre/kernel/vertical.py", "          * scale)",
+    M("vertical force x1.05", "vertical", VERTICAL, "          * scale)",
       "          * scale * 1.05)", TYRE + ("tests/plants/test_plant_physics.py",)),
-    M("effective radius deflection x1.05", "vertical", "agro_mj/tyre/kernel/vertical.py", "- P[I_FNOMIN] / cz * (",
-      "- 1.05 * P[I_FNOMIN] / cz * (", TYRE),
+    x105("effective radius deflection x1.05", "vertical", VERTICAL, "- P[I_FNOMIN] / cz * (", "P[", TYRE),
     # soil (Bekker, Janosi-Hanamoto, compaction, Mohr-Coulomb)
-    M("Bekker pressure x1.05", "Bekker", SOIL_LAWS, "return (P[S_KC] / b + P[S_KPHI]) * z ** P[S_N]",
-      "return 1.05 * (P[S_KC] / b + P[S_KPHI]) * z ** P[S_N]", SOIL),
+    x105("Bekker pressure x1.05", "Bekker", SOIL_LAWS, "return (P[S_KC] / b + P[S_KPHI]) * z ** P[S_N]", "(P", SOIL),
     M("Janosi K x1.05", "Janosi", SOIL_LAWS, "    x = abs(j) / k_shear\n", "    x = abs(j) / (1.05 * k_shear)\n", SOIL),
-    M("compaction resistance x1.05", "compaction", SOIL_LAWS, "return b * k * z ** (n + 1.0) / (n + 1.0)",
-      "return 1.05 * b * k * z ** (n + 1.0) / (n + 1.0)", SOIL),
+    x105("compaction resistance x1.05", "compaction", SOIL_LAWS, "return b * k * z ** (n + 1.0) / (n + 1.0)", "b", SOIL),
     M("Mohr-Coulomb strength x1.05", "Janosi", SOIL_LAWS, "return P[S_C] * area + normal_load * P[S_TANPHI]",
       "return 1.05 * (P[S_C] * area + normal_load * P[S_TANPHI])", SOIL),
     # Wong-Reece stresses over the arc and Lyasko's slip-sinkage (agro_mj.terrain.wong_reece)
-    M("Wong-Reece normal stress x1.05", "Wong-Reece", WONG_REECE_PY, "sig = min(soil_pressure_k(P, s, b, z_ground, s + dz), p_tyre)",
-      "sig = min(1.05 * soil_pressure_k(P, s, b, z_ground, s + dz), p_tyre)", WONG_REECE),
-    M("Wong-Reece normal stress x0.95", "Wong-Reece", WONG_REECE_PY, "sig = min(soil_pressure_k(P, s, b, z_ground, s + dz), p_tyre)",
-      "sig = min(0.95 * soil_pressure_k(P, s, b, z_ground, s + dz), p_tyre)", WONG_REECE),
-    M("slip-sinkage x1.05", "slip-sinkage", WONG_REECE_PY, "return 1.0 + P[S_SLIP_SINKAGE] * (",
-      "return 1.0 + 1.05 * P[S_SLIP_SINKAGE] * (", WONG_REECE),
+    x105("Wong-Reece normal stress x1.05", "Wong-Reece", WONG_REECE_PY, WR_STRESS, "soil_pressure_k", WONG_REECE),
+    M("Wong-Reece normal stress x0.95", "Wong-Reece", WONG_REECE_PY, WR_STRESS,
+      WR_STRESS.replace("soil_pressure_k", "0.95 * soil_pressure_k", 1), WONG_REECE),
+    x105("slip-sinkage x1.05", "slip-sinkage", WONG_REECE_PY, "return 1.0 + P[S_SLIP_SINKAGE] * (", "P[", WONG_REECE),
     M("slip-sinkage x0.95", "slip-sinkage", WONG_REECE_PY, "return 1.0 + P[S_SLIP_SINKAGE] * (",
       "return 1.0 + 0.95 * P[S_SLIP_SINKAGE] * (", WONG_REECE),
     # suspension (Eq. 22) and steering (Eqs. 1-2, the actuator)
-    M("spring x1.05", "suspension", DYNAMICS, "psus = -AP[A_KS + k] * (comp", "psus = -1.05 * AP[A_KS + k] * (comp", ANALYTIC),
-    M("damper x1.05", "suspension", DYNAMICS, "- AP[A_CD + k] * sd", "- 1.05 * AP[A_CD + k] * sd", ANALYTIC),
+    x105("spring x1.05", "suspension", DYNAMICS, "psus = -AP[A_KS + k] * (comp", "AP", ANALYTIC),
+    x105("damper x1.05", "suspension", DYNAMICS, "- AP[A_CD + k] * sd", "AP", ANALYTIC),
     M("steering lag x1.05", "steering servo", "agro_mj/physics/drivetrain.py", "math.exp(-dt / cp[CP_LAG])",
       "math.exp(-dt / (1.05 * cp[CP_LAG]))", STEERING),
     M("steering rate limit x1.05", "steering servo", "agro_mj/physics/drivetrain.py",
@@ -136,19 +141,17 @@ MUTATIONS = (
     M("spin coupling d(w.e)/dt", "inertial terms", DYNAMICS, "omd[k] -= (acc[3] * work[k, W_AXIS_B]",
       "omd[k] += (acc[3] * work[k, W_AXIS_B]", ANALYTIC),
     # event thresholds (agro_mj.run.events; the tip-over angles of agro_mj.vehicle)
-    M("sliding distance 10 -> 10.5 mm", "events", EVENTS_PY, "SLIDE_DISTANCE = 0.01\n", "SLIDE_DISTANCE = 0.0105\n", EVENTS),
-    M("settling time 1 -> 1.05 s", "events", EVENTS_PY, "SETTLE_TIME = 1.0\n", "SETTLE_TIME = 1.05\n", EVENTS),
-    M("settling time 1 -> 0.95 s", "events", EVENTS_PY, "SETTLE_TIME = 1.0\n", "SETTLE_TIME = 0.95\n", EVENTS),
-    M("chassis resting time 0.5 -> 0.525 s", "events", EVENTS_PY, "ON_GROUND_TIME = 0.5\n", "ON_GROUND_TIME = 0.525\n",
-      EVENTS),
+    threshold("sliding distance 10 -> 10.5 mm", "SLIDE_DISTANCE", "0.01", "0.0105", EVENTS),
+    threshold("settling time 1 -> 1.05 s", "SETTLE_TIME", "1.0", "1.05", EVENTS),
+    threshold("settling time 1 -> 0.95 s", "SETTLE_TIME", "1.0", "0.95", EVENTS),
+    threshold("chassis resting time 0.5 -> 0.525 s", "ON_GROUND_TIME", "0.5", "0.525", EVENTS),
     M("chassis resting with 3 wheels unloaded", "events", EVENTS_PY, ".sum(axis=1) >= 2", ".sum(axis=1) >= 3", EVENTS),
     M("tip-over angle x1.05", "events", "agro_mj/vehicle/schema.py", "return math.atan2(roll, h), math.atan2(pitch, h)",
       "return 1.05 * math.atan2(roll, h), 1.05 * math.atan2(pitch, h)", EVENTS),
-    M("stuck fraction 10 -> 30 %", "events", EVENTS_PY, "STUCK_FRACTION = 0.1\n", "STUCK_FRACTION = 0.3\n", EVENTS),
+    threshold("stuck fraction 10 -> 30 %", "STUCK_FRACTION", "0.1", "0.3", EVENTS),
     M("bogged sinkage r0 -> 1.05 r0", "events", EVENTS_PY, "deep = sink > r0", "deep = sink > 1.05 * r0", EVENTS),
-    M("stuck speed 0.05 -> 0.0525 m/s", "events", EVENTS_PY, "STUCK_SPEED = 0.05\n", "STUCK_SPEED = 0.0525\n", EVENT_BOUNDARIES),
-    M("traction fraction 50 -> 52.5 %", "events", EVENTS_PY, "TRACTION_FRACTION = 0.5\n", "TRACTION_FRACTION = 0.525\n",
-      EVENT_BOUNDARIES),
-    M("traction time 2 -> 2.1 s", "events", EVENTS_PY, "TRACTION_TIME = 2.0\n", "TRACTION_TIME = 2.1\n", EVENT_BOUNDARIES),
-    M("motor saturation 95 -> 90 %", "events", EVENTS_PY, "SATURATION = 0.95\n", "SATURATION = 0.9\n", EVENT_BOUNDARIES),
+    threshold("stuck speed 0.05 -> 0.0525 m/s", "STUCK_SPEED", "0.05", "0.0525", EVENT_BOUNDARIES),
+    threshold("traction fraction 50 -> 52.5 %", "TRACTION_FRACTION", "0.5", "0.525", EVENT_BOUNDARIES),
+    threshold("traction time 2 -> 2.1 s", "TRACTION_TIME", "2.0", "2.1", EVENT_BOUNDARIES),
+    threshold("motor saturation 95 -> 90 %", "SATURATION", "0.95", "0.9", EVENT_BOUNDARIES),
 )

@@ -1,5 +1,6 @@
 """Batched sweeps (``batch=N``, ``--batch N``): chunks of runs in one compiled call, one Parquet
-file per chunk, each run recoverable (`load_run`), resume and failures per run.
+file per chunk, each run recoverable (`load_run`), resume per run (a worker dying mid-chunk:
+tests/sweep/test_sweep.py).
 
 Reference: the same grid swept without batches (each run alone through `run_one`): the same
 summary rows and, run by run, the same rows (`load_run` of both layouts)."""
@@ -8,20 +9,16 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
 from agro_mj.sweep import RunNotFound, load_run, sweep
+from resumed_runs import assert_resumed, mtimes
 
 GRID = {"model": ["multibody", "analytic"], "soil": ["sandy_loam", "snow"], "speed": [1, 2]}
 """8 runs: both plants, and snow's terminal event (bogged_down from the first step) failing half."""
-
-
-def _mtimes(runs_dir) -> dict:
-    return {p.name: p.stat().st_mtime_ns for p in runs_dir.glob("*.json")}
 
 
 def _same_rows(a: pd.DataFrame, b: pd.DataFrame) -> None:
@@ -48,46 +45,16 @@ def test_a_batched_sweep_equals_the_sweep_of_runs_alone_and_resumes_per_run(tmp_
         pd.testing.assert_frame_equal(rows, pd.read_parquet(tmp_path / "alone" / series))
 
     # resume per run: a lost row reruns that run alone (a new chunk); a lost chunk its runs
-    before = _mtimes(out / "runs")
+    before = mtimes(out / "runs")
     (out / "runs" / f"{df.run_id[4]}.json").unlink()
     (out / df.series[7]).unlink()  # the last chunk: runs 6 and 7
     again = sweep("straight", GRID, out, workers=0, progress=False, duration=0.3, batch=3)
-    assert again.attrs["ran"] == 3 and again.attrs["skipped"] == 5
-    rerun = {f"{df.run_id[j]}.json" for j in (4, 6, 7)}
-    after = _mtimes(out / "runs")
-    assert {k: after[k] for k in before if k not in rerun} == {k: v for k, v in before.items() if k not in rerun}
-    assert all(after[k] != before.get(k) for k in rerun)
+    assert_resumed(again, out / "runs", before, ran=3, skipped=5, rerun={f"{df.run_id[j]}.json" for j in (4, 6, 7)})
     _same_rows(again, alone)
     for rid in alone.run_id:
         pd.testing.assert_frame_equal(load_run(out, rid), load_run(tmp_path / "alone", rid))
     with pytest.raises(RunNotFound, match="no finished run 'nope'"):
         load_run(out, "nope")
-
-
-_real_run_task = None
-
-
-def _crashing_run_task(task):
-    if any(r["inputs"].get("speed") == 2 for r in task.get("chunk", [task])):
-        os._exit(3)  # a worker process dying mid-chunk (as a segfault would)
-    return _real_run_task(task)
-
-
-@pytest.mark.skipif(sys.platform != "linux", reason="patches the worker function through fork")
-def test_a_chunk_that_kills_its_worker_fails_only_the_run_that_did(tmp_path, monkeypatch):
-    import multiprocessing
-
-    from agro_mj.sweep import executors
-
-    if multiprocessing.get_start_method() != "fork":
-        pytest.skip("needs the fork start method")
-    global _real_run_task
-    _real_run_task = executors.run_task
-    monkeypatch.setattr(executors, "run_task", _crashing_run_task)
-    df = sweep("rest", {"speed": [1, 2, 3, 4]}, tmp_path, workers=2, progress=False, duration=0.3, batch=2)
-    assert df.success.tolist() == [True, False, True, True]
-    assert "worker process died" in df.reason[1]
-    assert load_run(tmp_path, df.run_id[0]).t.iloc[-1] == pytest.approx(0.3)  # rerun alone after the crash
 
 
 def test_cli_batch_option(tmp_path):

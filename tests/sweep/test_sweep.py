@@ -17,9 +17,10 @@ import pandas as pd
 import pytest
 
 from agro_mj.constants import WHEELS
-from agro_mj.sweep import sweep
+from agro_mj.sweep import load_run, sweep
 from agro_mj.sweep.grid import GridError, expand, parse_grid, run_id
 from agro_mj.sweep.metrics import METRICS, run_metrics
+from resumed_runs import assert_resumed, mtimes
 
 COLUMNS = ["run_id", "scenario", "model", *METRICS, "success", "reason", "series", "wall_s"]
 
@@ -98,10 +99,6 @@ def test_metrics_on_a_synthetic_table():
 # --------------------------------------------------------------------------- sweeps
 
 
-def _mtimes(runs_dir) -> dict:
-    return {p.name: p.stat().st_mtime_ns for p in runs_dir.glob("*.json")}
-
-
 def test_sweep_writes_summary_records_failures_and_resumes(tmp_path):
     out = tmp_path / "out"
     grid = parse_grid(["soil=sandy_loam,snow", "speed=1,2"])
@@ -127,10 +124,10 @@ def test_sweep_writes_summary_records_failures_and_resumes(tmp_path):
     assert all(r.startswith("bogged_down at t=0.01 s: wheels fl fr rl rr") for r in failed.reason), list(failed.reason)
     assert all((out / s).is_file() for s in df.series)
 
-    before = _mtimes(out / "runs")
+    before = mtimes(out / "runs")
     again = sweep("straight", grid, out, workers=2, progress=False, duration=2.2)
-    assert again.attrs["ran"] == 0 and again.attrs["skipped"] == 4
-    assert _mtimes(out / "runs") == before
+    assert_resumed(again, out / "runs", before, ran=0, skipped=4)
+    assert mtimes(out / "runs") == before
     pd.testing.assert_frame_equal(again, df)
 
     # a grown grid runs only the new combinations; retry_failed reruns the failed ones
@@ -139,7 +136,7 @@ def test_sweep_writes_summary_records_failures_and_resumes(tmp_path):
     assert len(grown) == 6 and grown.attrs["ran"] == 2
     retried = sweep("straight", grid, out, workers=0, progress=False, duration=2.2, retry_failed=True)
     assert retried.attrs["ran"] == 2
-    changed = {k for k, v in _mtimes(out / "runs").items() if before.get(k) != v}
+    changed = {k for k, v in mtimes(out / "runs").items() if before.get(k) != v}
     assert {f"{r}.json" for r in df.run_id[~df.success]} <= changed
 
 
@@ -168,7 +165,7 @@ def test_bogged_down_and_incomplete_runs_fail(tmp_path):
 
 
 KILL_SCRIPT = textwrap.dedent("""
-    from agro_mj.sweep import sweep
+    from agro_mj.sweep import load_run, sweep
     sweep("straight", {{"speed": [0.5 + 0.1 * i for i in range({n})]}}, {out!r}, workers=1, progress=False,
           duration=3.0)
 """)
@@ -192,14 +189,13 @@ def test_killed_sweep_resumes(tmp_path):
         os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its pool worker (same session)
         proc.wait()
     time.sleep(0.2)
-    finished = _mtimes(runs_dir)
+    finished = mtimes(runs_dir)
     print(f"killed after {len(finished)} of {n} runs")
     assert 3 <= len(finished) < n
     assert not (out / "summary.parquet").exists()
     df = sweep("straight", {"speed": [0.5 + 0.1 * i for i in range(n)]}, out, workers=2, progress=False,
                duration=3.0)
-    assert df.attrs["skipped"] == len(finished) and df.attrs["ran"] == n - len(finished)
-    assert {k: v for k, v in _mtimes(runs_dir).items() if k in finished} == finished  # not rerun
+    assert_resumed(df, runs_dir, finished, ran=n - len(finished), skipped=len(finished))  # none rerun
     assert len(df) == n and df.run_id.is_unique and df.success.all()
     assert not list(runs_dir.glob(".*.tmp*"))  # half-written files of the killed run are gone
     assert pd.read_parquet(out / "summary.parquet").run_id.tolist() == df.run_id.tolist()
@@ -253,23 +249,26 @@ _real_run_task = None
 
 
 def _crashing_run_task(task):
-    if task["inputs"].get("speed") == 2:
-        os._exit(3)  # a worker process dying mid-run (as a segfault would)
+    if any(r["inputs"].get("speed") == 2 for r in task.get("chunk", [task])):
+        os._exit(3)  # a worker process dying mid-run or mid-chunk (as a segfault would)
     return _real_run_task(task)
 
 
 @pytest.mark.skipif(sys.platform != "linux", reason="patches the worker function through fork")
-def test_a_crashing_worker_fails_only_its_run(tmp_path, monkeypatch):
+@pytest.mark.parametrize("batch", [None, 2])
+def test_a_worker_that_dies_fails_only_the_run_that_did(tmp_path, monkeypatch, batch):
+    """Alone or in a chunk (``batch`` 2: the chunk's other run is rerun alone after the crash)."""
     import multiprocessing
 
-    from agro_mj.sweep import executors as sw
+    from agro_mj.sweep import executors
 
     if multiprocessing.get_start_method() != "fork":
         pytest.skip("needs the fork start method")
     global _real_run_task
-    _real_run_task = sw.run_task
-    monkeypatch.setattr(sw, "run_task", _crashing_run_task)
-    df = sweep("rest", {"speed": [1, 2, 3, 4]}, tmp_path, workers=2, progress=False, duration=0.3)
+    _real_run_task = executors.run_task
+    monkeypatch.setattr(executors, "run_task", _crashing_run_task)
+    df = sweep("rest", {"speed": [1, 2, 3, 4]}, tmp_path, workers=2, progress=False, duration=0.3, batch=batch)
     assert df.speed.tolist() == [1, 2, 3, 4]
     assert df.success.tolist() == [True, False, True, True]
     assert "worker process died" in df.reason[1]
+    assert load_run(tmp_path, df.run_id[0]).t.iloc[-1] == pytest.approx(0.3)

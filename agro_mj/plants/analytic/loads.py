@@ -9,8 +9,8 @@ import math
 from numba import njit
 
 from agro_mj.physics.aero import aero_body
-from agro_mj.physics.hitch import HITCH_X, HITCH_Y, HITCH_Z, hitch_force
-from agro_mj.physics.rotations import mat3_vec, mat3t_vec
+from agro_mj.physics.hitch import add_hitch_body_wrench
+from agro_mj.physics.rotations import add_force_at, mat3_vec, mat3t_vec
 from agro_mj.plants.layout import A_CB_C, A_CB_K, A_CB_MU, A_CB_POS, A_CB_SIZE, A_F_CHASSIS, A_G, X_P, X_V, X_W
 from agro_mj.terrain.heightfield import hf_height_normal
 
@@ -58,12 +58,7 @@ def chassis_contact(AP, X, R, H, hmeta, out):
             ft = mu * fn / max(vt, CB_V_SLIP)
             F0, F1, F2 = fn * nx - ft * t0, fn * ny - ft * t1, fn * nz - ft * t2
             b0, b1, b2 = mat3t_vec(R, 0, F0, F1, F2)
-            out[0] += b0
-            out[1] += b1
-            out[2] += b2
-            out[3] += r1 * b2 - r2 * b1
-            out[4] += r2 * b0 - r0 * b2
-            out[5] += r0 * b1 - r1 * b0
+            add_force_at(out, r0, r1, r2, b0, b1, b2)
 
 
 @njit(cache=True)
@@ -71,17 +66,7 @@ def body_loads(AP, X, R, ground, environment, out):
     """The sprung body's external wrench besides the wheels (body axes, about its CoM) into
     out[0:6]: aerodynamics, the drawbar load, plus the chassis contact with the
     ``chassis_contact`` effect."""
-    hitch = environment.hitch
     aero_wrench(X, R, environment.aero, environment.wind, out)
-    fx, fy, fz = hitch_force(hitch, R)
-    if fx != 0.0 or fy != 0.0:
-        b0, b1, b2 = mat3t_vec(R, 0, fx, fy, fz)
-        r0, r1, r2 = hitch[HITCH_X] - AP[A_G], hitch[HITCH_Y] - AP[A_G + 1], hitch[HITCH_Z] - AP[A_G + 2]
-        out[0] += b0
-        out[1] += b1
-        out[2] += b2
-        out[3] += r1 * b2 - r2 * b1
-        out[4] += r2 * b0 - r0 * b2
-        out[5] += r0 * b1 - r1 * b0
+    add_hitch_body_wrench(environment.hitch, R, AP[A_G], AP[A_G + 1], AP[A_G + 2], out)
     if AP[A_F_CHASSIS] > 0.5:
         chassis_contact(AP, X, R, ground.heights, ground.meta, out)
