@@ -50,7 +50,7 @@ class MujocoArrays(NamedTuple):
     gravity: np.ndarray
     """``model.opt.gravity`` [m/s^2]."""
     disable_flags: np.ndarray
-    """An int32 view (1,) of ``model.opt.disableflags`` (`agro_mj.plants.multibody.disable_flags`)."""
+    """An int32 view (1,) of ``model.opt.disableflags`` (`agro_mj.plants.libmujoco.disable_flags`)."""
 
 
 class MultibodyIds(NamedTuple):
