@@ -10,7 +10,9 @@ call: same plant, same kind of driver, ruts on or off). A robot that stops early
 ends nothing inside the loop; a fault, a non-finite command or its duration does) drops out
 of its call and frees its thread. The other runs (a Python driver, an ODE integrator) run
 one after another in this process. Every run's rows go through the same stages as
-`agro_mj.simulate`, so its `Result` is the same to the last bit.
+`agro_mj.simulate`, so its `Result` is the same to the last bit. Runs whose plants would
+settle alike before t = 0 (same plant, ground and start, e.g. a sweep over speeds) settle
+once: the others restore that state (`agro_mj.plants.settled_starts`), the same bits.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import numpy as np
 from agro_mj.batch.kernels import quietly, robot_list, rows_batch
 from agro_mj.checks import InputError, number
 from agro_mj.plants.multibody import mujoco_timer_off
+from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import RunDescription, describe
 from agro_mj.run.loop import after_rows
 from agro_mj.run.result import Result
@@ -67,7 +70,8 @@ def simulate_many(runs: Sequence, threads: int | None = None, raise_errors: bool
         raise InputError("runs", runs, "not a sequence of runs",
                          "a list of RunDescription objects or of simulate() keyword dicts")
     jobs = [_described(j, run) for j, run in enumerate(runs)]
-    steppers = [RunStepper(run, driver) for run, driver in jobs]
+    starts = SettledStarts()  # runs that differ only after t = 0 settle once
+    steppers = [RunStepper(run, driver, starts=starts) for run, driver in jobs]
     batched = [s for s in steppers if s.bundle is not None]  # a built-in driver on compiled kernels
     alone = [s for s in steppers if s not in batched]
     advance_together(batched, threads)

@@ -31,6 +31,7 @@ from agro_mj.physics.hitch import HITCH_CLOCK, pack_hitch
 from agro_mj.physics.wheel_ground import N_WHEEL_ROW, OPT_PRESSURE, pack_contact, pack_ground, pack_tyres
 from agro_mj.plants.initial_pose import InitialPose, settled_pose
 from agro_mj.plants.parked_soil import parked_shear
+from agro_mj.plants.settled_starts import SettledStarts, plant_inputs, start_key
 from agro_mj.plants.layout import (BAD_STATE, BAD_WHEEL, CMD_MODE, CMD_SPEED, CMD_STEER, N_CMD, N_OBS, N_STATUS,
                                    N_WHEEL_SIGNALS, O_DRIVE, O_GAMMA, O_POS, O_WHEEL, OBSERVATION_INDEX, OK, OW_ALPHA,
                                    OW_FX, OW_FY, OW_FZ, OW_KAPPA, OW_MZ, OW_OMEGA, OW_SINKAGE, OW_SUSP, PLANT_COLUMNS,
@@ -157,6 +158,16 @@ class TyreSoilPlant:
         self.spin = np.zeros(4)
         self._row = np.zeros(N_OBS)
         self.hfield_dirty = False
+        options = {"resistances": resistances, "ruts": ruts, "tyre_pressure": tyre_pressure,
+                   "wind": wind, "speed_control": speed_control, "torque_split": torque_split,
+                   "slip_point": slip_point, "turn_slip": turn_slip, "soil_model": soil_model, "hitch": hitch,
+                   **mechanics}
+        # what its settled start depends on besides the start pose (`agro_mj.plants.settled_starts`);
+        # None: ruts change the ground while it settles
+        self.start_inputs = None if ruts else plant_inputs(type(self), vehicle, self.ground_source.heightfield,
+                                                           soil_map, self.dt, options)
+        self.settled_starts: SettledStarts | None = None  # shared by a batch's plants (`reset`)
+        self._resets = 0
         self._build(**mechanics)
 
     def _build(self, **mechanics) -> None:
@@ -172,7 +183,40 @@ class TyreSoilPlant:
         """Place the robot at rest in static equilibrium on the ground at (x, y) heading ``yaw``
         [rad] (`agro_mj.plants.initial_pose.settled_pose`), let it settle the rest of the way in
         its own physics before t = 0 (`settle`: none of it is logged), then set it rolling at
-        ``speed`` [m/s], the wheels spinning at speed / Re."""
+        ``speed`` [m/s], the wheels spinning at speed / Re.
+
+        With ``settled_starts`` set (a `agro_mj.plants.settled_starts.SettledStarts`), a fresh
+        plant's first reset takes the settled state a plant of the same `start_key` left there
+        (the same bits its own settle would give), or leaves its own for the next one."""
+        v = self.vehicle
+        first, self._resets = self._resets == 0, self._resets + 1
+        key = None
+        if first and self.settled_starts is not None and self.start_inputs is not None:
+            key = start_key(self.start_inputs, x, y, yaw)
+        saved = self.settled_starts.get(key) if key is not None else None
+        if saved is not None:
+            self._restore_start(saved)
+        else:
+            self._settle_start(x, y, yaw)
+            if key is not None and not self.settle_fault:
+                state = self._start_state()
+                if state is not None:
+                    self.settled_starts.put(key, state)
+        if speed != 0.0:
+            self.cs[:] = new_chassis_state()
+            # rolling onto fresh ground: no sinkage memory, no soil sheared or dug out yet
+            for i in (ST_ZMAX, ST_JM_X, ST_JM_Y, ST_JR_X, ST_JR_Y, ST_SLIP, ST_DUG):
+                self.cstate[:, i] = 0.0
+            rolling = math.copysign(1.0, speed)
+            self.cstate[:, ST_RC] = rolling  # rolling: Rc mobilised, the tread's arc shear built up
+            self.cstate[:, ST_GEOM] = rolling
+            spin = speed / np.asarray(self.tyre.effective_radius(v.static_wheel_loads, speed / v.wheel_radius),
+                                      dtype=float)
+            self._set_motion(yaw, speed, spin)
+        self.sensor_tap.new_pass()
+
+    def _settle_start(self, x: float, y: float, yaw: float) -> None:
+        """`reset` up to t = 0: the solved pose, the settle, the clock and the counters restarted."""
         v = self.vehicle
         self.cs[:] = new_chassis_state()
         for a in (self.cstate, self.diag, self.status, self.motor, self.brake):
@@ -200,18 +244,33 @@ class TyreSoilPlant:
             self.diag, self.status, self.motor, self.brake, self.warnings)
         for a in kept:
             a[:] = 0
-        if speed != 0.0:
-            self.cs[:] = new_chassis_state()
-            # rolling onto fresh ground: no sinkage memory, no soil sheared or dug out yet
-            for i in (ST_ZMAX, ST_JM_X, ST_JM_Y, ST_JR_X, ST_JR_Y, ST_SLIP, ST_DUG):
-                self.cstate[:, i] = 0.0
-            rolling = math.copysign(1.0, speed)
-            self.cstate[:, ST_RC] = rolling  # rolling: Rc mobilised, the tread's arc shear built up
-            self.cstate[:, ST_GEOM] = rolling
-            spin = speed / np.asarray(self.tyre.effective_radius(v.static_wheel_loads, speed / v.wheel_radius),
-                                      dtype=float)
-            self._set_motion(yaw, speed, spin)
-        self.sensor_tap.new_pass()
+
+    def _state_arrays(self) -> tuple:
+        """Every array of the shared state that a settle may change (`_start_state`)."""
+        return (*self.contact, self.cs, self.status, self.motor, self.brake, self.hitch, self.cmd, self.wheel_rows,
+                self.spin, self._row, self.warnings)
+
+    def _start_state(self):
+        """A copy of the whole state `_settle_start` leaves (None: this plant cannot restore one)."""
+        mechanics = self._mechanics_state()
+        if mechanics is None:
+            return None
+        return ([a.copy() for a in self._state_arrays()], mechanics,
+                (self.settle_time, self.start_equilibrium, self.settle_fault))
+
+    def _restore_start(self, state) -> None:
+        """Back to a `_start_state` copy of a plant of the same `start_key`."""
+        arrays, mechanics, (self.settle_time, self.start_equilibrium, self.settle_fault) = state
+        self._restore_mechanics(mechanics)
+        for a, saved in zip(self._state_arrays(), arrays, strict=True):
+            a[...] = saved
+
+    def _mechanics_state(self):
+        """A copy of the plant's own mechanics' state (None: not supported, it always settles)."""
+        return None
+
+    def _restore_mechanics(self, state) -> None:
+        raise NotImplementedError
 
     def _put(self, pose: InitialPose, x: float, y: float, yaw: float) -> None:
         """The robot at rest in ``pose``: its soil's memory at the pose's sinkage and (Wong–Reece)

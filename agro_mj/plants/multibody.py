@@ -200,6 +200,18 @@ class MultibodyPlant(TyreSoilPlant):
     def _restart_clock(self) -> None:
         self.data.time = 0.0
 
+    def _mechanics_state(self) -> tuple:
+        """All of MjData (`mujoco.mj_copyData`), the camber hinges' equality data the loop
+        writes into the model, and the warning's description."""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        return data, self.model.eq_data.copy(), self._warning_fault
+
+    def _restore_mechanics(self, state: tuple) -> None:
+        data, eq_data, self._warning_fault = state
+        mujoco.mj_copyData(self.data, self.model, data)  # into this plant's MjData: its views stay valid
+        self.model.eq_data[...] = eq_data
+
     @property
     def time(self) -> float:
         return float(self.data.time)

@@ -16,6 +16,7 @@ from tqdm import tqdm
 from agro_mj import constants as C
 from agro_mj.physics.drivetrain import MODE_BRAKE
 from agro_mj.plants.layout import N_STATUS, N_WARNINGS, OPT_PRESSURE, PS_BOGGED
+from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import RunDescription, plant_class
 from agro_mj.run.events import detect
 from agro_mj.run.loop import (LOG_MODE, LOG_OBS, LOG_PASS, LOG_SPEED, LOG_STEER, LOG_T, N_LOG, STOP_COMMAND,
@@ -33,12 +34,15 @@ HUGE = 1e10
 class RunStepper:
     """The stages of one described run (module docstring): build the plant and the buffers,
     then for each pass `start_pass`, rows until `pass_open` is False (`step_rows` alone, or a
-    batch's outcome through `take_rows`), `end_pass`; finally `result`."""
+    batch's outcome through `take_rows`), `end_pass`; finally `result`. ``starts``: the settled
+    starts the runs of a batch share (`agro_mj.plants.settled_starts`)."""
 
-    def __init__(self, run: RunDescription, driver=None, progress: bool = False):
+    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None):
         self.run = run
         v = run.vehicle
         self.plant = plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        if run.plant_edit is None:  # ``starts``: settled starts shared with other runs (an edited plant settles alone)
+            plant.settled_starts = starts
         start_tap(plant, run)
         self.command_source = driver or run.new_driver()
         self.bundle = compiled_driver(plant, self.command_source)
