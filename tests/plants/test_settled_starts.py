@@ -1,0 +1,130 @@
+"""Settled starts shared by plants that settle alike (`agro_mj.plants.settled_starts`).
+
+Reference: the same plant settled by itself (`TyreSoilPlant.reset` without shared starts):
+a restored start must equal it bit for bit, in every array the compiled loops read and in
+MjData, and so must the steps that follow; a plant that differs in anything its settle
+depends on must miss the shared starts and settle itself.
+"""
+
+import dataclasses
+import inspect
+
+import mujoco
+import numpy as np
+import pytest
+
+from agro_mj.physics.drivetrain import MODE_DRIVE
+from agro_mj.plants.base import TyreSoilPlant
+from agro_mj.plants.settled_starts import SettledStarts
+from agro_mj.run.description import describe, plant_class
+
+START = (0.3, -0.2, 0.1)
+
+
+def new_plant(starts=None, **kwargs):
+    run = describe("straight", duration=0.1, **{"soil": "sandy_loam", **kwargs})
+    plant = plant_class(run.model)(run.vehicle, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+    plant.settled_starts = starts
+    return plant
+
+
+def arrays(value):
+    """Every array inside the nested tuples of the plant's loop arguments."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, tuple):
+        for v in value:
+            yield from arrays(v)
+
+
+def mjdata_state(plant) -> np.ndarray:
+    """MuJoCo's full physics state of the plant, the solver's warm start included."""
+    m, d = plant.model, plant.data
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, state, spec)
+    return state
+
+
+def assert_same_bits(a, b):
+    arrays_a, arrays_b = list(arrays(tuple(a.loop_args()))), list(arrays(tuple(b.loop_args())))
+    assert len(arrays_a) == len(arrays_b)
+    for x, y in zip(arrays_a, arrays_b):
+        assert x.dtype == y.dtype and x.shape == y.shape
+        assert x.tobytes() == y.tobytes()
+    assert mjdata_state(a).tobytes() == mjdata_state(b).tobytes()
+    assert a.model.eq_data.tobytes() == b.model.eq_data.tobytes()
+    assert (a.settle_time, a.start_equilibrium, a.settle_fault) == (b.settle_time, b.start_equilibrium, b.settle_fault)
+
+
+def test_a_restored_start_equals_the_plants_own_settle_bit_for_bit_and_so_do_its_steps():
+    fresh = new_plant()
+    fresh.reset(*START, 1.5)
+    assert fresh.settle_time > 0.0  # the reference really settled (on sandy loam: sinkage, shear)
+    starts = SettledStarts()
+    first = new_plant(starts)
+    first.reset(*START, 3.0)  # another speed: set after the settle, not part of the key
+    restored = new_plant(starts)
+    qpos_address = restored.data.qpos.ctypes.data
+    restored.reset(*START, 1.5)
+    assert (starts.misses, starts.hits, len(starts)) == (1, 1, 1)
+    assert restored.data.qpos.ctypes.data == qpos_address  # the loop's views of MjData stay valid
+    assert_same_bits(restored, fresh)
+    for plant in (fresh, restored):
+        for _ in range(5):
+            assert plant.advance(10, 0.1, 1.5, MODE_DRIVE) == 10
+    assert_same_bits(restored, fresh)
+    assert restored.observe().tobytes() == fresh.observe().tobytes()
+
+
+@pytest.mark.parametrize("change", [
+    {"soil": "hard"}, {"dt": 5e-4}, {"tyre_pressure": 3.0e5}, {"wind_x": 1.0}, {"soil_model": "uniform"},
+    {"plant_options": {"camber": False}}, {"plant_options": {"speed_control": "wheel"}},
+    {"resistances": False}, {"slip_point": "centre"},
+])
+def test_a_plant_that_differs_in_what_its_settle_depends_on_misses(change):
+    starts = SettledStarts()
+    new_plant(starts).reset(*START)
+    other = new_plant(starts, **change)
+    other.reset(*START)
+    assert (starts.misses, starts.hits, len(starts)) == (2, 0, 2)
+    same = new_plant(starts, **change)
+    same.reset(*START)
+    assert starts.hits == 1
+
+
+def test_another_start_pose_another_vehicle_object_or_a_second_reset_miss():
+    starts = SettledStarts()
+    new_plant(starts).reset(*START)
+    for start in ((0.3, -0.2, -0.1), (0.3, 0.0, 0.1), (-0.0, 0.0, 0.0), (0.0, 0.0, 0.0)):
+        new_plant(starts).reset(*start)
+    assert (starts.misses, starts.hits) == (5, 0)  # -0.0 is not 0.0: its rotations differ in sign bits
+    run = describe("straight", duration=0.1, soil="sandy_loam")
+    copy = dataclasses.replace(run.vehicle)  # equal values, another object: the key trusts only the same one
+    plant = plant_class(run.model)(copy, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+    plant.settled_starts = starts
+    plant.reset(*START)
+    assert starts.misses == 6
+    plant.reset(*START)  # a later pass starts from a used plant: it settles itself
+    assert (starts.misses, starts.hits) == (6, 0)
+
+
+def test_ruts_and_edited_plants_always_settle_themselves():
+    run = describe("straight", duration=0.1, soil="sandy_loam")
+    kwargs = {**run.plant_kwargs(), "ruts": True}
+    rutted = plant_class(run.model)(run.vehicle, run.terrain, run.soil_map, dt=run.dt, **kwargs)
+    assert rutted.start_inputs is None  # its ground changes as it settles
+    from agro_mj.run.stepper import RunStepper
+
+    edited = RunStepper(dataclasses.replace(run, plant_edit=lambda plant: None), starts=SettledStarts())
+    assert edited.plant.settled_starts is None
+    assert RunStepper(run, starts=SettledStarts()).plant.settled_starts is not None
+
+
+def test_the_key_holds_every_constructor_option():
+    """A new option of the plants' constructor must be part of the key (or the test fails)."""
+    own = {"self", "vehicle", "terrain", "soil_map", "dt", "mechanics"}
+    options = set(inspect.signature(TyreSoilPlant.__init__).parameters) - own
+    kind, items = new_plant(plant_options={"camber": False}).start_inputs[-1]
+    assert kind == "dict"
+    assert {k for k, _ in items} == options | {"camber"}  # the multibody plant's own option given too
