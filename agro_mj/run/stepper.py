@@ -18,7 +18,7 @@ from agro_mj.physics.drivetrain import MODE_BRAKE
 from agro_mj.plants.layout import N_STATUS, N_WARNINGS, OPT_PRESSURE, PS_BOGGED
 from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import RunDescription, plant_class
-from agro_mj.run.events import detect
+from agro_mj.run.events import Rows, detect
 from agro_mj.run.loop import (LOG_MODE, LOG_OBS, LOG_PASS, LOG_SPEED, LOG_STEER, LOG_T, N_LOG, STOP_COMMAND,
                               STOP_DRIVER, STOP_END, STOP_FAULT, STOP_HFIELD, DriverContractError, DriverFailed,
                               compiled_driver, python_rows, run_rows)
@@ -179,7 +179,7 @@ class RunStepper:
             meta={"terrain": run.terrain_name, "terrain_args": dict(run.terrain_args), "soil": run.soil,
                   "dt": run.dt, "output_rate": run.output_rate, "params": run.resolved_params(),
                   "course": run.course, "run": run.to_json(), "state_columns": plant.state_columns,
-                  "compiled_loop": self.bundle is not None, "tyre_ranges": tyre_ranges(table, plant)},
+                  "compiled_loop": self.bundle is not None, "tyre_ranges": tyre_ranges(Rows(rows, names), plant)},
             error=error,
             ground=plant.hf if run.ruts else None,
             ground_history=self.ground_history,
@@ -190,9 +190,9 @@ class RunStepper:
         return result
 
 
-def tyre_ranges(table: pd.DataFrame, plant) -> dict:
-    """`agro_mj.run.tyre_ranges.tyre_range_report` of the run: each wheel's mounted tyre, the
-    pressure the plants give it (the run's, else the file's INFLPRES)."""
+def tyre_ranges(table, plant) -> dict:
+    """`agro_mj.run.tyre_ranges.tyre_range_report` of the run's rows (a table, or `Rows`): each
+    wheel's mounted tyre, the pressure the plants give it (the run's, else the file's INFLPRES)."""
     packed, *_, opt = plant.tyres
     pressure = opt[OPT_PRESSURE] if opt[OPT_PRESSURE] > 0.0 else packed[0, I_INFLPRES]
     return tyre_range_report(table, packed, float(pressure))

@@ -8,6 +8,7 @@ import numpy as np
 
 from agro_mj.constants import WHEELS
 from agro_mj.run.drawbar import METRICS as DRAWBAR_METRICS
+from agro_mj.run.events import Rows
 
 METRICS = ("max_roll", "max_sinkage", "mean_slip", "traction_efficiency", "energy_per_m", "time_to_complete",
            "distance_travelled", "sim_time") + DRAWBAR_METRICS
@@ -45,30 +46,38 @@ def run_metrics(result, driven=(True, True, True, True), distance: float | None 
     out["incomplete"] = None
     if table is None or len(table) == 0:
         return out
-    t = table["t"].to_numpy(float)
-    passes = table["pass_index"].to_numpy() if "pass_index" in table else np.zeros(len(t))
+    rows = Rows(table)  # every column in one conversion, then by name
+
+    def col(name: str) -> np.ndarray:
+        return np.ascontiguousarray(rows[name])  # as the table's own column
+
+    def block(names: list[str]) -> np.ndarray:
+        return rows.data[:, [rows.index[n] for n in names]]
+
+    t = col("t")
+    passes = col("pass_index") if "pass_index" in rows else np.zeros(len(t))
     same = np.zeros(len(t), bool)
     same[:-1] = passes[1:] == passes[:-1]
     dt = np.zeros(len(t))
     dt[:-1] = np.where(same[:-1], np.diff(t), 0.0)
     dt = np.nan_to_num(dt)
-    x, y = table["x"].to_numpy(float), table["y"].to_numpy(float)
+    x, y = col("x"), col("y")
     ds = np.zeros(len(t))
     ds[1:] = np.where(same[:-1], np.hypot(np.diff(x), np.diff(y)), 0.0)
     ds = np.nan_to_num(ds)
     s = np.cumsum(ds)
-    vx = table["vx"].to_numpy(float)
-    torque = np.column_stack([table[f"torque_{w}"].to_numpy(float) for w in WHEELS])
-    omega = np.column_stack([table[f"omega_{w}"].to_numpy(float) for w in WHEELS])
-    fx = np.column_stack([table[f"fx_{w}"].to_numpy(float) for w in WHEELS])
+    vx = col("vx")
+    torque = np.column_stack([col(f"torque_{w}") for w in WHEELS])
+    omega = np.column_stack([col(f"omega_{w}") for w in WHEELS])
+    fx = np.column_stack([col(f"fx_{w}") for w in WHEELS])
     power = np.nan_to_num(torque * omega)
     p_in = power.sum(axis=1)
     p_draw = np.nan_to_num(fx.sum(axis=1) * vx)
     with np.errstate(all="ignore"):
-        out["max_roll"] = _finite_max(np.abs(table["roll"].to_numpy(float)))
-        out["max_sinkage"] = _finite_max(table[[f"sinkage_{w}" for w in WHEELS]].to_numpy(float))
+        out["max_roll"] = _finite_max(np.abs(col("roll")))
+        out["max_sinkage"] = _finite_max(block([f"sinkage_{w}" for w in WHEELS]))
         mask = np.isfinite(vx) & (np.abs(vx) > V_MOVING)
-        kappa = np.abs(table[[f"kappa_{w}" for w, d in zip(WHEELS, driven) if d]].to_numpy(float)[mask])
+        kappa = np.abs(block([f"kappa_{w}" for w, d in zip(WHEELS, driven) if d])[mask])
         kappa = kappa[np.isfinite(kappa)]
         out["mean_slip"] = float(kappa.mean()) if kappa.size else nan
         pos = p_in > 0
