@@ -8,7 +8,7 @@ and rebuilds ``results/summary.parquet`` / ``summary.csv`` from those rows. Runn
 sweep again skips the finished runs, so a killed sweep resumes where it stopped. With
 ``batch=N`` the runs go to the workers in chunks of N, each chunk advanced in batched compiled
 calls and written as one Parquet file (`agro_mj.sweep.chunks`); `load_run` gives any run's
-rows back.
+rows back, `load_run_ground` its ruts (``runs/<run_id>.ground.npz``, in both layouts).
 
 Metric definitions: `run_metrics` and ``docs/sweeps.md``. The modules: `grid` (tokens,
 product, run ids), `runs` (one run on the worker side), `metrics`, `files` (rows, summary,
@@ -29,7 +29,7 @@ from agro_mj.constants import MAX_BATCH
 from agro_mj.output_guards import check_distinct, vehicle_files
 from agro_mj.outputs import check_folder, remove_stale_temporaries
 from agro_mj.run.terrain_files import file_inputs
-from agro_mj.sweep.chunks import RunNotFound, load_run
+from agro_mj.sweep.chunks import RunNotFound, load_run, load_run_ground
 from agro_mj.sweep.dask_connect import DASK_TIMEOUT, connect_dask
 from agro_mj.sweep.executors import execute
 from agro_mj.sweep.files import load_finished, value_kind, write_row, write_spec, write_summary
@@ -57,6 +57,7 @@ __all__ = [
     "iter_runs",
     "load_finished",
     "load_run",
+    "load_run_ground",
     "parse_grid",
     "parse_value",
     "run_id",

@@ -4,7 +4,10 @@ Parquet file, ``runs/chunk-<digest>.parquet`` (the runs' rows one after another,
 ``chunk_run`` column first: the run's index in the file's list of run ids), and each run
 still gets its own ``runs/<run_id>.json`` row, written after the chunk's file: it marks that
 run finished, and its ``series`` check names the chunk's file, its digest and row count and
-where the run's rows are (``first``, ``count``, ``columns``).
+where the run's rows are (``first``, ``count``, ``columns``). A run that made ruts gets its
+ground at each pass end in ``runs/<run_id>.ground.npz``, as a run alone does
+(`agro_mj.run.ground_files.save_ground`, written before its json row, which names it under
+``series.ground``: `load_run_ground` reads it back).
 
 So resume works per run (`agro_mj.sweep.files.load_finished` checks a run's row against the
 chunk file it names), and so do the fault rules: a run that faults, has a terminal event or
@@ -44,6 +47,7 @@ def run_chunk(task: dict) -> list[dict]:
     A run's ``wall_s`` is its share of the chunk's wall time."""
     from agro_mj.batch import simulate_many
     from agro_mj.run.simulation import fault_message
+    from agro_mj.run.ground_files import save_ground
     from agro_mj.run.saved import result_frame
 
     t0 = time.perf_counter()
@@ -80,6 +84,11 @@ def run_chunk(task: dict) -> list[dict]:
         name = chunk_name([m["run_id"] for m in members])
         write_chunk(runs_dir / name, pd.concat(frames, ignore_index=True), columns, list(places))
         check = {"rows": first, "sha256": file_digest(runs_dir / name)}
+    grounds = {}
+    for member, _, result, _ in done:  # each run's ruts beside it, as a run alone writes them
+        if member["run_id"] in places:
+            ground = save_ground(result.ground_history, runs_dir / f"{member['run_id']}.parquet")
+            grounds[member["run_id"]] = {"ground": ground} if ground is not None else {}
     wall = (time.perf_counter() - t0) / len(members)
     rows = []
     for member, run, result, error in done:
@@ -88,7 +97,7 @@ def run_chunk(task: dict) -> list[dict]:
         row["series"] = f"runs/{name}" if place is not None else None
         row["wall_s"] = round(wall, 4)
         write_row(runs_dir, row, events, run=run.to_json() if run is not None else None,
-                  series={**check, **place} if place is not None else None)
+                  series={**check, **place, **grounds[member["run_id"]]} if place is not None else None)
         rows.append(row)
     return rows
 
@@ -142,3 +151,20 @@ def load_run(out, run_id: str) -> pd.DataFrame:
         raise RunNotFound(f"{path}: rows {check['first']} .. {check['first'] + check['count']} belong to {owners}, "
                           f"not to run {run_id!r}")
     return table.drop([RUN_COLUMN]).to_pandas()
+
+
+def load_run_ground(out, run_id: str) -> list:
+    """The ruts of sweep run ``run_id`` in folder ``out``: its ground at each pass end
+    (`agro_mj.run.result.GroundUpdate` list, empty for a run without ruts), from
+    ``runs/<run_id>.ground.npz`` beside either layout; `RunNotFound` as `load_run`, a
+    ``ValueError`` naming the file when the ruts it announces are missing or not readable."""
+    from agro_mj.run.ground_files import load_ground
+    from agro_mj.run.saved import load_result
+
+    runs_dir = Path(out) / "runs"
+    load_run(out, run_id)  # finished, its series checked
+    row = load_finished(runs_dir, run_id)
+    check = json.loads((runs_dir / f"{run_id}.json").read_text())["series"]
+    if "first" not in check:  # its own table, which records its ruts
+        return load_result(Path(out) / row["series"]).ground_history
+    return load_ground(runs_dir / f"{run_id}.parquet", check.get("ground"), f"runs/{run_id}.json")
