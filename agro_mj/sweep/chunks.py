@@ -23,6 +23,7 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
@@ -48,7 +49,6 @@ def run_chunk(task: dict) -> list[dict]:
     from agro_mj.batch import simulate_many
     from agro_mj.run.simulation import fault_message
     from agro_mj.run.ground_files import save_ground
-    from agro_mj.run.saved import result_frame
 
     t0 = time.perf_counter()
     members = task["chunk"]
@@ -69,21 +69,13 @@ def run_chunk(task: dict) -> list[dict]:
         result = next(results) if run is not None else None
         error = errors.get(member["run_id"]) or (fault_message(result) if result is not None and result.error else None)
         done.append((member, run, result, error))
-    frames, columns, places = [], {RUN_COLUMN: RUN_COLUMN_META}, {}
-    first = 0
-    for member, _, result, _ in done:
-        if result is not None and len(result.table):
-            frame, described = result_frame(result)
-            frame.insert(0, RUN_COLUMN, len(places))
-            columns.update(described)
-            frames.append(frame)
-            places[member["run_id"]] = {"first": first, "count": len(frame), "columns": list(frame.columns[1:])}
-            first += len(frame)
+    with_rows = [(member["run_id"], result) for member, _, result, _ in done if result is not None and len(result.table)]
+    table, columns, places = chunk_table(with_rows)
     name = check = None
-    if frames:
+    if places:
         name = chunk_name([m["run_id"] for m in members])
-        write_chunk(runs_dir / name, pd.concat(frames, ignore_index=True), columns, list(places))
-        check = {"rows": first, "sha256": file_digest(runs_dir / name)}
+        write_chunk(runs_dir / name, table, columns, list(places))
+        check = {"rows": len(table), "sha256": file_digest(runs_dir / name)}
     grounds = {}
     for member, _, result, _ in done:  # each run's ruts beside it, as a run alone writes them
         if member["run_id"] in places:
@@ -100,6 +92,43 @@ def run_chunk(task: dict) -> list[dict]:
                   series={**check, **place, **grounds[member["run_id"]]} if place is not None else None)
         rows.append(row)
     return rows
+
+
+def chunk_table(runs: list) -> tuple[pd.DataFrame | None, dict, dict]:
+    """The chunk file's rows, column -> (unit, description) and each run's place (``first``,
+    ``count``, ``columns``) from ``runs`` ((run id, `Result` with rows) pairs): `RUN_COLUMN`,
+    then each run's rows as `agro_mj.run.saved.result_frame` gives them, one run after
+    another (runs of one plant, the same columns: stacked column by column; else pandas'
+    concat, which leaves a column a run lacks empty)."""
+    from agro_mj.run.saved import result_frame, state_names
+
+    if not runs:
+        return None, {}, {}
+    frame, described = result_frame(runs[0][1])
+    names = list(frame.columns)
+    counts = [len(r.table) for _, r in runs]
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    places = {rid: {"first": int(first), "count": n, "columns": names}
+              for (rid, _), first, n in zip(runs, starts, counts)}
+    columns = {RUN_COLUMN: RUN_COLUMN_META, **described}
+    kinds = [(list(r.table.columns), list(r.table.dtypes), state_names(r)) for _, r in runs]
+    if any(kind != kinds[0] for kind in kinds):  # several plants: each run's own frame
+        frames = []
+        for j, (rid, result) in enumerate(runs):
+            frame, described = result_frame(result)
+            frame.insert(0, RUN_COLUMN, j)
+            columns.update(described)
+            frames.append(frame)
+            places[rid]["columns"] = list(frame.columns[1:])
+        return pd.concat(frames, ignore_index=True), columns, places
+    tables = [r.table for _, r in runs]
+    values = np.vstack([np.hstack([t.to_numpy(float), np.asarray(r.qpos, float).reshape(len(t), -1),
+                                   np.asarray(r.qvel, float).reshape(len(t), -1)]) for t, (_, r) in zip(tables, runs)])
+    exact = {c for c, dtype in zip(tables[0].columns, tables[0].dtypes) if dtype != np.float64}  # ints: no float trip
+    data = {RUN_COLUMN: np.repeat(np.arange(len(runs), dtype=np.int64), counts)}
+    for j, c in enumerate(names):
+        data[c] = np.concatenate([t[c].to_numpy() for t in tables]) if c in exact else values[:, j]
+    return pd.DataFrame(data), columns, places
 
 
 def run_task(task: dict) -> list[dict]:
