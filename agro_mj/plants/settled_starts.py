@@ -40,7 +40,8 @@ class Same:
 def soil_map_key(soil_map) -> tuple:
     """A soil map by value: its soils' fields, grid, spacing, origin and mode."""
     field = np.ascontiguousarray(soil_map.field)
-    return (frozen([(type(s), dataclasses.astuple(s)) for s in soil_map.soils]), field.shape, field.dtype.str,
+    soils = [(type(s), tuple(getattr(s, f.name) for f in dataclasses.fields(s))) for s in soil_map.soils]
+    return (frozen(soils), field.shape, field.dtype.str,
             field.tobytes(), frozen((soil_map.spacing, soil_map.origin)), soil_map.mode)
 
 

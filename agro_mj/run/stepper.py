@@ -170,8 +170,8 @@ class RunStepper:
         if bad_row is not None and error is None:
             i, error = bad_row
             rows = self.log[:i]
-        table = pd.DataFrame(rows, columns=names)
-        table[["mode", "pass_index"]] = table[["mode", "pass_index"]].astype(int)
+        ints = ("mode", "pass_index")  # whole numbers in the log: int columns
+        table = pd.DataFrame({c: rows[:, j].astype(int) if c in ints else rows[:, j] for j, c in enumerate(names)})
         result = Result(
             scenario=run.scenario, model=run.model, vehicle=run.vehicle.name, table=table, qpos=self.poses[:i],
             qvel=self.rates[:i],
