@@ -69,8 +69,8 @@ def run_chunk(task: dict) -> list[dict]:
         result = next(results) if run is not None else None
         error = errors.get(member["run_id"]) or (fault_message(result) if result is not None and result.error else None)
         done.append((member, run, result, error))
-    with_rows = [(member["run_id"], result) for member, _, result, _ in done if result is not None and len(result.table)]
-    table, columns, places = chunk_table(with_rows)
+    table, columns, places = chunk_table([(member["run_id"], result) for member, _, result, _ in done
+                                          if result is not None and len(result.table)])
     name = check = None
     if places:
         name = chunk_name([m["run_id"] for m in members])

@@ -26,7 +26,7 @@ def _same(a, b) -> None:
 
 def test_a_batched_sweep_writes_each_runs_ruts_as_a_run_alone(tmp_path):
     fixed = {"soil": "sandy_loam", "duration": 0.3}
-    alone = sweep("straight", GRID, tmp_path / "alone", workers=0, progress=False, **fixed)
+    sweep("straight", GRID, tmp_path / "alone", workers=0, progress=False, **fixed)
     out = tmp_path / "batched"
     df = sweep("straight", GRID, out, workers=0, progress=False, batch=4, threads=2, **fixed)
     assert df.success.all() and df.series.nunique() == 1  # one chunk
