@@ -16,8 +16,9 @@ from tqdm import tqdm
 from agro_mj import constants as C
 from agro_mj.physics.drivetrain import MODE_BRAKE
 from agro_mj.plants.layout import N_STATUS, N_WARNINGS, OPT_PRESSURE, PS_BOGGED
+from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import RunDescription, plant_class
-from agro_mj.run.events import detect
+from agro_mj.run.events import Rows, detect
 from agro_mj.run.loop import (LOG_MODE, LOG_OBS, LOG_PASS, LOG_SPEED, LOG_STEER, LOG_T, N_LOG, STOP_COMMAND,
                               STOP_DRIVER, STOP_END, STOP_FAULT, STOP_HFIELD, DriverContractError, DriverFailed,
                               compiled_driver, python_rows, run_rows)
@@ -33,12 +34,15 @@ HUGE = 1e10
 class RunStepper:
     """The stages of one described run (module docstring): build the plant and the buffers,
     then for each pass `start_pass`, rows until `pass_open` is False (`step_rows` alone, or a
-    batch's outcome through `take_rows`), `end_pass`; finally `result`."""
+    batch's outcome through `take_rows`), `end_pass`; finally `result`. ``starts``: the settled
+    starts the runs of a batch share (`agro_mj.plants.settled_starts`)."""
 
-    def __init__(self, run: RunDescription, driver=None, progress: bool = False):
+    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None):
         self.run = run
         v = run.vehicle
         self.plant = plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        if run.plant_edit is None:  # ``starts``: settled starts shared with other runs (an edited plant settles alone)
+            plant.settled_starts = starts
         start_tap(plant, run)
         self.command_source = driver or run.new_driver()
         self.bundle = compiled_driver(plant, self.command_source)
@@ -166,8 +170,8 @@ class RunStepper:
         if bad_row is not None and error is None:
             i, error = bad_row
             rows = self.log[:i]
-        table = pd.DataFrame(rows, columns=names)
-        table[["mode", "pass_index"]] = table[["mode", "pass_index"]].astype(int)
+        ints = ("mode", "pass_index")  # whole numbers in the log: int columns
+        table = pd.DataFrame({c: rows[:, j].astype(int) if c in ints else rows[:, j] for j, c in enumerate(names)})
         result = Result(
             scenario=run.scenario, model=run.model, vehicle=run.vehicle.name, table=table, qpos=self.poses[:i],
             qvel=self.rates[:i],
@@ -175,7 +179,7 @@ class RunStepper:
             meta={"terrain": run.terrain_name, "terrain_args": dict(run.terrain_args), "soil": run.soil,
                   "dt": run.dt, "output_rate": run.output_rate, "params": run.resolved_params(),
                   "course": run.course, "run": run.to_json(), "state_columns": plant.state_columns,
-                  "compiled_loop": self.bundle is not None, "tyre_ranges": tyre_ranges(table, plant)},
+                  "compiled_loop": self.bundle is not None, "tyre_ranges": tyre_ranges(Rows(rows, names), plant)},
             error=error,
             ground=plant.hf if run.ruts else None,
             ground_history=self.ground_history,
@@ -186,9 +190,9 @@ class RunStepper:
         return result
 
 
-def tyre_ranges(table: pd.DataFrame, plant) -> dict:
-    """`agro_mj.run.tyre_ranges.tyre_range_report` of the run: each wheel's mounted tyre, the
-    pressure the plants give it (the run's, else the file's INFLPRES)."""
+def tyre_ranges(table, plant) -> dict:
+    """`agro_mj.run.tyre_ranges.tyre_range_report` of the run's rows (a table, or `Rows`): each
+    wheel's mounted tyre, the pressure the plants give it (the run's, else the file's INFLPRES)."""
     packed, opt = plant.tyres.params, plant.tyres.opt
     pressure = opt[OPT_PRESSURE] if opt[OPT_PRESSURE] > 0.0 else packed[0, I_INFLPRES]
     return tyre_range_report(table, packed, float(pressure))

@@ -4,7 +4,10 @@ Parquet file, ``runs/chunk-<digest>.parquet`` (the runs' rows one after another,
 ``chunk_run`` column first: the run's index in the file's list of run ids), and each run
 still gets its own ``runs/<run_id>.json`` row, written after the chunk's file: it marks that
 run finished, and its ``series`` check names the chunk's file, its digest and row count and
-where the run's rows are (``first``, ``count``, ``columns``).
+where the run's rows are (``first``, ``count``, ``columns``). A run that made ruts gets its
+ground at each pass end in ``runs/<run_id>.ground.npz``, as a run alone does
+(`agro_mj.run.ground_files.save_ground`, written before its json row, which names it under
+``series.ground``: `load_run_ground` reads it back).
 
 So resume works per run (`agro_mj.sweep.files.load_finished` checks a run's row against the
 chunk file it names), and so do the fault rules: a run that faults, has a terminal event or
@@ -20,6 +23,7 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
@@ -44,7 +48,7 @@ def run_chunk(task: dict) -> list[dict]:
     A run's ``wall_s`` is its share of the chunk's wall time."""
     from agro_mj.batch import simulate_many
     from agro_mj.run.simulation import fault_message
-    from agro_mj.run.saved import result_frame
+    from agro_mj.run.ground_files import save_ground
 
     t0 = time.perf_counter()
     members = task["chunk"]
@@ -65,21 +69,18 @@ def run_chunk(task: dict) -> list[dict]:
         result = next(results) if run is not None else None
         error = errors.get(member["run_id"]) or (fault_message(result) if result is not None and result.error else None)
         done.append((member, run, result, error))
-    frames, columns, places = [], {RUN_COLUMN: RUN_COLUMN_META}, {}
-    first = 0
-    for member, _, result, _ in done:
-        if result is not None and len(result.table):
-            frame, described = result_frame(result)
-            frame.insert(0, RUN_COLUMN, len(places))
-            columns.update(described)
-            frames.append(frame)
-            places[member["run_id"]] = {"first": first, "count": len(frame), "columns": list(frame.columns[1:])}
-            first += len(frame)
+    table, columns, places = chunk_table([(member["run_id"], result) for member, _, result, _ in done
+                                          if result is not None and len(result.table)])
     name = check = None
-    if frames:
+    if places:
         name = chunk_name([m["run_id"] for m in members])
-        write_chunk(runs_dir / name, pd.concat(frames, ignore_index=True), columns, list(places))
-        check = {"rows": first, "sha256": file_digest(runs_dir / name)}
+        write_chunk(runs_dir / name, table, columns, list(places))
+        check = {"rows": len(table), "sha256": file_digest(runs_dir / name)}
+    grounds = {}
+    for member, _, result, _ in done:  # each run's ruts beside it, as a run alone writes them
+        if member["run_id"] in places:
+            ground = save_ground(result.ground_history, runs_dir / f"{member['run_id']}.parquet")
+            grounds[member["run_id"]] = {"ground": ground} if ground is not None else {}
     wall = (time.perf_counter() - t0) / len(members)
     rows = []
     for member, run, result, error in done:
@@ -88,9 +89,46 @@ def run_chunk(task: dict) -> list[dict]:
         row["series"] = f"runs/{name}" if place is not None else None
         row["wall_s"] = round(wall, 4)
         write_row(runs_dir, row, events, run=run.to_json() if run is not None else None,
-                  series={**check, **place} if place is not None else None)
+                  series={**check, **place, **grounds[member["run_id"]]} if place is not None else None)
         rows.append(row)
     return rows
+
+
+def chunk_table(runs: list) -> tuple[pd.DataFrame | None, dict, dict]:
+    """The chunk file's rows, column -> (unit, description) and each run's place (``first``,
+    ``count``, ``columns``) from ``runs`` ((run id, `Result` with rows) pairs): `RUN_COLUMN`,
+    then each run's rows as `agro_mj.run.saved.result_frame` gives them, one run after
+    another (runs of one plant, the same columns: stacked column by column; else pandas'
+    concat, which leaves a column a run lacks empty)."""
+    from agro_mj.run.saved import result_frame, state_names
+
+    if not runs:
+        return None, {}, {}
+    frame, described = result_frame(runs[0][1])
+    names = list(frame.columns)
+    counts = [len(r.table) for _, r in runs]
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    places = {rid: {"first": int(first), "count": n, "columns": names}
+              for (rid, _), first, n in zip(runs, starts, counts)}
+    columns = {RUN_COLUMN: RUN_COLUMN_META, **described}
+    kinds = [(list(r.table.columns), list(r.table.dtypes), state_names(r)) for _, r in runs]
+    if any(kind != kinds[0] for kind in kinds):  # several plants: each run's own frame
+        frames = []
+        for j, (rid, result) in enumerate(runs):
+            frame, described = result_frame(result)
+            frame.insert(0, RUN_COLUMN, j)
+            columns.update(described)
+            frames.append(frame)
+            places[rid]["columns"] = list(frame.columns[1:])
+        return pd.concat(frames, ignore_index=True), columns, places
+    tables = [r.table for _, r in runs]
+    values = np.vstack([np.hstack([t.to_numpy(float), np.asarray(r.qpos, float).reshape(len(t), -1),
+                                   np.asarray(r.qvel, float).reshape(len(t), -1)]) for t, (_, r) in zip(tables, runs)])
+    exact = {c for c, dtype in zip(tables[0].columns, tables[0].dtypes) if dtype != np.float64}  # ints: no float trip
+    data = {RUN_COLUMN: np.repeat(np.arange(len(runs), dtype=np.int64), counts)}
+    for j, c in enumerate(names):
+        data[c] = np.concatenate([t[c].to_numpy() for t in tables]) if c in exact else values[:, j]
+    return pd.DataFrame(data), columns, places
 
 
 def run_task(task: dict) -> list[dict]:
@@ -142,3 +180,20 @@ def load_run(out, run_id: str) -> pd.DataFrame:
         raise RunNotFound(f"{path}: rows {check['first']} .. {check['first'] + check['count']} belong to {owners}, "
                           f"not to run {run_id!r}")
     return table.drop([RUN_COLUMN]).to_pandas()
+
+
+def load_run_ground(out, run_id: str) -> list:
+    """The ruts of sweep run ``run_id`` in folder ``out``: its ground at each pass end
+    (`agro_mj.run.result.GroundUpdate` list, empty for a run without ruts), from
+    ``runs/<run_id>.ground.npz`` beside either layout; `RunNotFound` as `load_run`, a
+    ``ValueError`` naming the file when the ruts it announces are missing or not readable."""
+    from agro_mj.run.ground_files import load_ground
+    from agro_mj.run.saved import load_result
+
+    runs_dir = Path(out) / "runs"
+    load_run(out, run_id)  # finished, its series checked
+    row = load_finished(runs_dir, run_id)
+    check = json.loads((runs_dir / f"{run_id}.json").read_text())["series"]
+    if "first" not in check:  # its own table, which records its ruts
+        return load_result(Path(out) / row["series"]).ground_history
+    return load_ground(runs_dir / f"{run_id}.parquet", check.get("ground"), f"runs/{run_id}.json")
