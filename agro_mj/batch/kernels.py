@@ -16,8 +16,10 @@ so a robot that stops early frees its thread for the next.
 
 The robots travel as a numba typed list, which a call unboxes at once (a Python list would be
 typed item by item on every call, some 50 µs a robot). The list is built in compiled code
-(`robot_list`, from tuples of exactly `WIDTH` robots, `pad`), so that its implementation for
-the robots' type is compiled once and cached on disk with the kernels, not in every process.
+(`robot_list`, one robot a call), so that its implementation for the robots' type is compiled
+once and cached on disk with the kernels, not in every process. (Handing the builder a tuple
+of many robots, indexed in a loop, made numba copy the whole robot in every branch of the
+index: a minute of compiling for the analytic plant, many for the multibody one.)
 """
 
 from __future__ import annotations
@@ -64,40 +66,24 @@ def rows_batch(robots, ints, floats, out):
         out[j, 0], out[j, 1], out[j, 2], out[j, 3] = i, k, stop, done
 
 
-WIDTH = 16
-"""Robots per compiled call (module docstring)."""
-
-
-def pad(items: list) -> tuple:
-    """``items`` (1 .. `WIDTH` of them) as a tuple of `WIDTH`, padded with the first."""
-    if not 1 <= len(items) <= WIDTH:
-        raise ValueError(f"{len(items)} robots for one tuple: 1 .. {WIDTH}")
-    return tuple(items) + (items[0],) * (WIDTH - len(items))
-
-
 @njit(cache=True)
-def _start_list(robots, n):
+def _new_list(robot):
     out = typed.List()
-    for j in range(n):
-        out.append(robots[j])
+    out.append(robot)
     return out
 
 
 @njit(cache=True)
-def _extend_list(out, robots, n):
-    for j in range(n):
-        out.append(robots[j])
+def _append(out, robot):
+    out.append(robot)
 
 
 def robot_list(items: list):
-    """A typed list of ``items`` (robots of one numba type), built in compiled code."""
-    out = None
-    for first in range(0, len(items), WIDTH):
-        part = items[first:first + WIDTH]
-        if out is None:
-            out = _start_list(pad(part), len(part))
-        else:
-            _extend_list(out, pad(part), len(part))
+    """A typed list of ``items`` (robots of one numba type), built in compiled code one robot a
+    call (a few µs each to unbox)."""
+    out = _new_list(items[0])
+    for robot in items[1:]:
+        _append(out, robot)
     return out
 
 
