@@ -129,7 +129,14 @@ class SpeedProfile:
         return self._table
 
     def __call__(self, t: float) -> float:
-        return _interp(self.table, 0, 1, t)
+        return speed_at(self.table, t)
+
+
+@njit(cache=True)
+def speed_at(table, t):
+    """The target speed [m/s] of a `SpeedProfile`'s ``table`` at time t [s] (compiled code's
+    ``profile(t)``)."""
+    return _interp(table, 0, 1, t)
 
 
 @njit(cache=True)

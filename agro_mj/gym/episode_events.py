@@ -1,15 +1,25 @@
 """The terminal events of an environment episode: the rows of the episode logged as a run
 logs them, and `agro_mj.run.events` run over them after every step, so that ``rolled_over``,
 ``bogged_down``, ``sliding``, ``left_terrain`` and ``stuck`` mean in an episode what they
-mean in a run (the same rules, the same names)."""
+mean in a run (the same rules, the same names).
+
+`EpisodeEvents` keeps one episode (the single environment); `EpisodesEvents` the episodes of
+a vectorised environment in one array, logged for all at once, where `agro_mj.run.event_screen`
+picks the few episodes whose newest rows may hold an event and ``detect`` runs for those only.
+An episode's newest row holds the command of the period before it until `command` replaces
+it with the next one.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
 from agro_mj.constants import WHEELS
 from agro_mj.plants.layout import PLANT_COLUMNS, PS_BOGGED
 from agro_mj.run import events
+from agro_mj.run.event_screen import WINDOW_COLUMNS, edge_extent, screen
 from agro_mj.run.result import Event
 
 NAMES = ("t", *PLANT_COLUMNS, "speed_cmd", "steer_cmd", "mode")
@@ -44,9 +54,107 @@ class EpisodeEvents:
         whose soil cannot carry them is kept for the bogging rule."""
         mask = int(status[PS_BOGGED])
         if mask and self._kernel_bogged is None:
-            self._kernel_bogged = (t, [w for b, w in enumerate(WHEELS) if mask >> b & 1])
+            self._kernel_bogged = (t, bogged_wheels(mask))
+
+    @property
+    def rows(self) -> np.ndarray:
+        """The rows logged so far (a view)."""
+        return self._rows[:self._n]
+
+    @property
+    def kernel_bogged(self) -> tuple | None:
+        """(t [s], wheel names) of the plant's first bogged report, or None."""
+        return self._kernel_bogged
 
     def first(self) -> Event | None:
         """The first terminal event of the episode so far, or None."""
-        found = events.terminal_events(events.detect(self._rows[:self._n], self.run, NAMES, self._kernel_bogged))
-        return found[0] if found else None
+        return first_terminal(self.rows, self.run, self._kernel_bogged)
+
+
+def bogged_wheels(mask: int) -> list[str]:
+    """The wheel names of a bogged-wheel bit mask (``PS_BOGGED``)."""
+    return [w for b, w in enumerate(WHEELS) if mask >> b & 1]
+
+
+def first_terminal(rows: np.ndarray, run, kernel_bogged) -> Event | None:
+    """The first terminal event ``detect`` finds in an episode's rows (`NAMES`), or None."""
+    found = events.terminal_events(events.detect(rows, run, NAMES, kernel_bogged))
+    return found[0] if found else None
+
+
+_COLUMN = {name: k for k, name in enumerate(NAMES)}
+_WINDOW = np.array([_COLUMN[c] for c in WINDOW_COLUMNS])
+
+
+class EpisodesEvents:
+    """The rows of N episodes, (N, rows, `NAMES`), and the first terminal event of each
+    (`first`), screened (module docstring). ``rate``: rows per second [Hz] (the window of the
+    ``stuck`` screen); ``rows``: rows kept per episode before the array grows."""
+
+    def __init__(self, n: int, rate: float, rows: int):
+        self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
+        self._n = np.zeros(n, dtype=np.int64)
+        self._span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
+        self.runs: list = [None] * n
+        self._extents = np.zeros((n, 4))
+        self._kernel: list = [None] * n
+        self._ended = np.zeros(n, dtype=bool)  # a terminal event found: detect on every later check
+
+    def restart(self, i: int, episode: EpisodeEvents) -> None:
+        """Episode i starts again as ``episode`` (a single environment's, just reset) has."""
+        rows = episode.rows
+        while len(rows) > self._rows.shape[1]:
+            self._grow()
+        self._rows[i, :len(rows)] = rows
+        self._n[i] = len(rows)
+        if self.runs[i] is not episode.run:
+            self.runs[i] = episode.run
+            self._extents[i] = edge_extent(episode.run.terrain)
+        self._kernel[i] = episode.kernel_bogged
+        self._ended[i] = False
+
+    def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode: int) -> None:
+        """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`)."""
+        pos = self._n[idx] - 1
+        self._rows[idx, pos, -3], self._rows[idx, pos, -2], self._rows[idx, pos, -1] = speed_cmd, steer_cmd, mode
+
+    def plant_status(self, idx: np.ndarray, t: np.ndarray, masks: np.ndarray) -> None:
+        """The plants' bogged-wheel masks after a period ending at ``t`` [s] (`EpisodeEvents.plant_status`)."""
+        for k in np.flatnonzero(masks):
+            i = idx[k]
+            if self._kernel[i] is None:
+                self._kernel[i] = (float(t[k]), bogged_wheels(int(masks[k])))
+
+    def log(self, idx: np.ndarray, t: np.ndarray, rows: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray,
+            mode: int) -> None:
+        """Add each episode in ``idx`` its row observed at ``t`` [s] with the command held after it."""
+        if (self._n[idx] == self._rows.shape[1]).any():
+            self._grow()
+        block = np.empty((len(idx), len(NAMES)))
+        block[:, 0] = t
+        block[:, 1:1 + rows.shape[1]] = rows
+        block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
+        self._rows[idx, self._n[idx]] = block
+        self._n[idx] += 1
+
+    def first(self, idx: np.ndarray) -> list:
+        """The first terminal event (or None) of each episode in ``idx``, as `EpisodeEvents.first`."""
+        if not len(idx):
+            return []
+        n = self._n[idx]
+        last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
+        back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)
+        window = events.Rows(self._rows[idx[:, None, None], back[:, :, None], _WINDOW[None, None, :]], WINDOW_COLUMNS)
+        kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
+        runs = [self.runs[i] for i in idx]
+        flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
+                       self._extents[idx], kernel) | self._ended[idx]
+        found: list = [None] * len(idx)
+        for k in np.flatnonzero(flags):
+            i = idx[k]
+            found[k] = first_terminal(self._rows[i, :n[k]], self.runs[i], self._kernel[i])
+            self._ended[i] |= found[k] is not None
+        return found
+
+    def _grow(self) -> None:
+        self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)

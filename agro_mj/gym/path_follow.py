@@ -57,6 +57,7 @@ from agro_mj.checks import InputError
 from agro_mj.constants import CAMERAS, DEFAULT_VEHICLE
 from agro_mj.driver import DriverInput
 from agro_mj.gym.episode_events import EpisodeEvents
+from agro_mj.gym.outcome import END_REASONS, step_reward, training_end, weight_vector
 from agro_mj.gym.tracking import PREVIEW, observation
 from agro_mj.physics.drivetrain import MODE_DRIVE, steer_limit
 from agro_mj.plants.layout import OBSERVATION_INDEX
@@ -74,10 +75,8 @@ OBSERVATION = (("e_lat", "m", 10.0), ("e_heading", "rad", math.pi), ("vx", "m/s"
                ("preview_1m", "m", 10.0), ("preview_2m", "m", 10.0), ("preview_3m", "m", 10.0),
                ("max_sinkage", "m", 1.0))
 """(name, unit, bound): the observation is clipped to +-bound (bounds far beyond any episode)."""
-_BOUND = np.array([b for _, _, b in OBSERVATION])
-_O = {name: i for i, (name, _, _) in enumerate(OBSERVATION)}
+BOUND = np.array([b for _, _, b in OBSERVATION])
 DEFAULT_WEIGHTS = {"lateral": 1.0, "heading": 0.5, "steer": 0.1, "speed": 0.1, "failure_penalty": 10.0}
-LATERAL_SCALE = 0.25  # [m]
 _C = OBSERVATION_INDEX
 
 
@@ -136,13 +135,17 @@ class PathFollowEnv(gymnasium.Env):
         self.rollover_angle = None if rollover_angle is None else float(rollover_angle)
         self.stall_time = None if stall_time is None else float(stall_time)
         self.weights = weights
+        self.reward_weights = weight_vector(weights)
+        self.tilt_limit = math.inf if rollover_angle is None else self.rollover_angle
+        self.stall_limit = math.inf if stall_time is None else self.stall_time
         self.max_time = float(self.run.duration if max_time is None else max_time)
         _positive("max_time", self.max_time)
         self.path = self.driver.path
+        self.s_end = float(self.path.s[-1] - PREVIEW[-1])  # course_end from this arc length [m]
         self.steer_limit = steer_limit(self.vehicle)
         self.max_speed = float(self.vehicle.drive.max_speed)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = spaces.Box(-_BOUND.astype(np.float32), _BOUND.astype(np.float32), dtype=np.float32)
+        self.observation_space = spaces.Box(-BOUND.astype(np.float32), BOUND.astype(np.float32), dtype=np.float32)
         self.plant = None
         self._plant_key = None
         rear = self.vehicle.corner_positions[2:, 0].mean() - self.vehicle.chassis_com[0]
@@ -202,6 +205,11 @@ class PathFollowEnv(gymnasium.Env):
         obs, self._s = self._observe()
         return obs, self._info()
 
+    def episode_start(self) -> tuple:
+        """(arc length [m], path hint, plant row, `EpisodeEvents`) after `reset`: where the
+        vectorised environment takes an episode over."""
+        return self._s, self._hint, self._row, self._episode
+
     def step(self, action):
         a0, speed_cmd = self.command(action)
         done = self.plant.advance(self.substeps, a0 * self.steer_limit, speed_cmd, MODE_DRIVE)
@@ -229,16 +237,12 @@ class PathFollowEnv(gymnasium.Env):
         s_before = self._s
         obs, self._s = self._observe()
         reason = self._termination(done, speed_cmd, obs)
-        v_ref = max(self.v_ref(self._t), 1e-3)
-        w = self.weights
-        progress = (self._s - s_before) / (v_ref / self.control_hz)
-        reward = (progress - w["lateral"] * (obs[_O["e_lat"]] / LATERAL_SCALE) ** 2
-                  - w["heading"] * obs[_O["e_heading"]] ** 2 - w["steer"] * (a0 - self._last_a0) ** 2
-                  - w["speed"] * (obs[_O["speed_error"]] / v_ref) ** 2)
+        reward = step_reward(obs, self._s - s_before, self.v_ref(self._t), self.control_hz, a0, self._last_a0,
+                             self.reward_weights)
         self._last_a0 = a0
         terminated = reason is not None
         if terminated and reason != "course_end":
-            reward -= w["failure_penalty"]
+            reward -= self.weights["failure_penalty"]
         truncated = not terminated and self._t >= self.max_time - 1e-9
         info = self._info()
         if terminated or truncated:
@@ -290,7 +294,7 @@ class PathFollowEnv(gymnasium.Env):
     def _observe(self) -> tuple[np.ndarray, float]:
         obs = np.empty(len(OBSERVATION), dtype=np.float32)
         s, self._hint = observation(self._row, self.path.points, self.path.s, self._hint, self.v_ref(self._t),
-                                    _BOUND, obs)
+                                    BOUND, obs)
         return obs, s
 
     def _termination(self, done: int, speed_cmd: float, obs: np.ndarray) -> str | None:
@@ -299,18 +303,9 @@ class PathFollowEnv(gymnasium.Env):
         self._event = self._episode.first()
         if self._event is not None:
             return self._event.kind
-        tilt = max(abs(obs[_O["roll"]]), abs(obs[_O["pitch"]]))
-        if self.rollover_angle is not None and tilt > self.rollover_angle:
-            return "tilt_limit"
-        slow = obs[_O["vx"]] < 0.05 and speed_cmd > 0.3
-        self._stalled = self._stalled + 1.0 / self.control_hz if slow else 0.0
-        if self.stall_time is not None and self._stalled >= self.stall_time:
-            return "stalled"
-        if abs(obs[_O["e_lat"]]) > self.off_course or abs(obs[_O["e_heading"]]) > 0.5 * math.pi:
-            return "off_course"
-        if self._s >= self.path.s[-1] - PREVIEW[-1]:
-            return "course_end"
-        return None
+        code, self._stalled = training_end(obs, self._s, self.s_end, speed_cmd, self._stalled, 1.0 / self.control_hz,
+                                           self.tilt_limit, self.stall_limit, self.off_course)
+        return END_REASONS[code]
 
     def _info(self) -> dict:
         r = self._row

@@ -4,11 +4,16 @@
                               vectorization_mode="vector_entry_point", model="multibody")
 
 `PathFollowVectorEnv` holds N `agro_mj.gym.path_follow.PathFollowEnv` (same keywords, each
-with its own plant: its own ``MjData`` or analytic state) and steps their physics together
-(`agro_mj.batch.plants.PlantBatch`: numba ``prange`` over robots, ``threads`` of them); the
-checks of the action, the observation, the reward and the ends of an episode are each
-environment's own, so environment i of the vector gives what the single environment gives
-for the same seed and actions (tested against Gymnasium's ``SyncVectorEnv``).
+with its own plant: its own ``MjData`` or analytic state), which reset themselves (the
+randomisation, a new plant), and steps all of them as arrays: the physics in one batched call
+(`agro_mj.batch.plants.PlantBatch`: numba ``prange`` over robots, ``threads`` of them), the
+plant rows and observations in one compiled call, the rewards and the training ends in another
+(`agro_mj.gym.vector_steps`, by the single environment's functions), the terminal events of
+`agro_mj.run.events` screened over all episodes at once (`agro_mj.gym.episode_events.
+EpisodesEvents`: ``detect`` only where a rule may hold), and the infos built as arrays.
+Environment i of the vector gives what the single environment gives for the same seed and
+actions (tested against Gymnasium's ``SyncVectorEnv``); the vector keeps the episodes' state,
+its `envs` are not stepped themselves.
 
 Autoreset: Gymnasium's default, ``AutoresetMode.NEXT_STEP`` (declared in ``metadata``): the
 step after an episode ends resets that environment (its action ignored, reward 0, neither
@@ -21,20 +26,25 @@ environment's own ``max_time``).
 
 from __future__ import annotations
 
-from copy import deepcopy
-
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
-from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
+from gymnasium.vector.utils import batch_space
 
 from agro_mj.batch.plants import PlantBatch
 from agro_mj.batch.runner import check_threads
 from agro_mj.checks import InputError, number
-from agro_mj.gym.path_follow import ActionError, PathFollowEnv
+from agro_mj.gym.episode_events import EpisodesEvents, bogged_wheels
+from agro_mj.gym.outcome import END_REASONS, NO_END
+from agro_mj.gym.path_follow import BOUND, ActionError, PathFollowEnv, checked_action
+from agro_mj.gym.vector_steps import PlantRows, step_outcomes
 from agro_mj.physics.drivetrain import MODE_DRIVE
+from agro_mj.plants.layout import N_OBS, OBSERVATION_INDEX, PS_BOGGED
 
 MAX_ENVS = 4096
 """The most environments one vector holds."""
+_INFO_ROWS = {"x": OBSERVATION_INDEX["x"], "y": OBSERVATION_INDEX["y"], "yaw": OBSERVATION_INDEX["yaw"],
+              "speed": OBSERVATION_INDEX["vx"]}
+"""The infos taken from the plant row (`PathFollowEnv`'s info)."""
 
 
 class PathFollowVectorEnv(VectorEnv):
@@ -59,16 +69,26 @@ class PathFollowVectorEnv(VectorEnv):
             raise InputError("render_mode", kwargs["render_mode"], "the vectorised environment does not render",
                              "None (render one PathFollowEnv instead)")
         self.envs = [PathFollowEnv(**kwargs) for _ in range(self.num_envs)]
-        first = self.envs[0]
+        first = self.envs[0]  # every environment has the same keywords: the same course, limits and weights
         self.metadata = {**first.metadata, "autoreset_mode": self.autoreset_mode}
         self.render_mode = None
         self.single_action_space, self.single_observation_space = first.action_space, first.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._obs = create_empty_array(self.single_observation_space, self.num_envs)
-        self._autoreset = np.zeros(self.num_envs, dtype=bool)
-        self._steps = np.zeros(self.num_envs, dtype=np.int64)
-        self._batch = None
+        self._profile = np.ascontiguousarray(first.driver.speed_profile.table)
+        self._limits = np.array([first.tilt_limit, first.stall_limit, first.off_course])
+        n = self.num_envs
+        self._obs = np.zeros((n, *self.single_observation_space.shape), dtype=self.single_observation_space.dtype)
+        self._rows = np.zeros((n, N_OBS))
+        self._t, self._s, self._stalled, self._last_a0 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        self._hint, self._masks = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._soil = np.full(n, None, dtype=object)
+        self._terrain = np.full(n, None, dtype=object)
+        self._event = [None] * n  # each episode's last terminal event found (PathFollowEnv._event)
+        self._episodes = EpisodesEvents(n, first.control_hz, first.max_time * first.control_hz + 2)
+        self._autoreset = np.zeros(n, dtype=bool)
+        self._steps = np.zeros(n, dtype=np.int64)
+        self._batch, self._rows_call = None, None
 
     def reset(self, *, seed: int | list | None = None, options: dict | None = None):
         """Reset every environment: ``seed`` an int (environment i gets seed + i), a list of N
@@ -81,16 +101,11 @@ class PathFollowVectorEnv(VectorEnv):
             if len(seeds) != self.num_envs:
                 raise InputError("seed", seed, f"{len(seeds)} seeds for {self.num_envs} environments",
                                  f"an int, None, or a list of {self.num_envs} seeds")
-        observations, each = [], []
-        for env, s in zip(self.envs, seeds):
-            obs, info = env.reset(seed=s, options=options)
-            observations.append(obs)
-            each.append(info)
-        infos = self._infos(each)
-        self._obs = concatenate(self.single_observation_space, observations, self._obs)
+        for i, s in enumerate(seeds):
+            self._restart(i, seed=s, options=options)
         self._autoreset[:] = False
         self._steps[:] = 0
-        return deepcopy(self._obs), infos
+        return self._obs.copy(), self._infos(np.full(self.num_envs, None, dtype=object))
 
     def step(self, actions):
         """One step of every environment: ``actions`` of shape (num_envs, 2)."""
@@ -98,88 +113,139 @@ class PathFollowVectorEnv(VectorEnv):
         if actions.shape != (self.num_envs, 2):
             raise ActionError("actions", actions, f"shape {actions.shape}, not ({self.num_envs}, 2)",
                               "a float array of shape (num_envs, 2), each row (steer, speed) in [-1, 1]")
-        n = self.num_envs
-        rewards = np.zeros(n)
-        terminated = np.zeros(n, dtype=bool)
-        truncated = np.zeros(n, dtype=bool)
-        commands = [None] * n
-        steer, speed = np.zeros(n), np.zeros(n)
-        results = [None] * n
-        for i, env in enumerate(self.envs):
-            if self._autoreset[i] and self.autoreset_mode == AutoresetMode.NEXT_STEP:
-                results[i] = env.reset()
-                self._steps[i] = 0
-                continue
-            commands[i] = env.command(actions[i])
-            steer[i], speed[i] = commands[i][0] * env.steer_limit, commands[i][1]
-        moving = np.array([c is not None for c in commands])
-        done = self._plants().advance(self.envs[0].substeps, steer, speed, MODE_DRIVE, moving)
-        observations, each, finals = [], [], []
-        for i, env in enumerate(self.envs):
-            if commands[i] is None:
-                obs, info = results[i]
-            else:
-                obs, rewards[i], terminated[i], truncated[i], info = env.outcome(int(done[i]), *commands[i])
-                self._steps[i] += 1
-                if self.max_episode_steps is not None and self._steps[i] >= self.max_episode_steps:
-                    truncated[i] = True
-                if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated[i] or truncated[i]):
-                    finals.append((i, {"final_obs": obs, "final_info": info}))
-                    obs, info = env.reset()
-                    self._steps[i] = 0
-            observations.append(obs)
-            each.append(info)
-        infos = self._infos(each)
+        first = self.envs[0]
+        resetting = self._autoreset & (self.autoreset_mode == AutoresetMode.NEXT_STEP)
+        moving = ~resetting
+        a = _checked(actions, moving)  # before any work
+        a0, speed_cmd = a[:, 0], (a[:, 1] + 1.0) * 0.5 * first.max_speed
+        steer_cmd = a0 * first.steer_limit
+        for i in np.flatnonzero(resetting):
+            self._restart(i)
+        idx = np.flatnonzero(moving)
+        self._episodes.command(idx, speed_cmd[idx], steer_cmd[idx], MODE_DRIVE)
+        batch, rows_call = self._plants()
+        done = batch.advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving)
+        self._t[idx] += 1.0 / first.control_hz
+        s_before = self._s.copy()
+        rows_call.observe(moving, first.path, self._profile, self._t, BOUND, self._hint, self._rows, self._obs,
+                          self._s, self._masks)
+        self._episodes.plant_status(idx, self._t[idx], self._masks[idx])
+        self._episodes.log(idx, self._t[idx], self._rows[idx], speed_cmd[idx], steer_cmd[idx], MODE_DRIVE)
+        rewards, codes, stalled = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=np.int64), self._stalled.copy()
+        step_outcomes(moving, self._obs, self._s - s_before, self._t, self._profile, first.control_hz, a0,
+                      self._last_a0, first.reward_weights, self._s, first.s_end, speed_cmd, self._stalled,
+                      self._limits, rewards, codes, stalled)
+        reasons = self._reasons(idx, done, codes, stalled)
+        terminated = reasons.astype(bool)  # a reason (an object array: None is False)
+        failed = terminated & (reasons != "course_end")
+        rewards[failed] -= first.weights["failure_penalty"]
+        self._last_a0[idx] = a0[idx]
+        truncated = moving & ~terminated & (self._t >= first.max_time - 1e-9)
+        reasons[truncated] = "time_limit"
+        self._steps[idx] += 1
+        if self.max_episode_steps is not None:
+            truncated |= moving & (self._steps >= self.max_episode_steps)
+        finals = []
+        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+            for i in np.flatnonzero(terminated | truncated):
+                finals.append((i, {"final_obs": self._obs[i].copy(), "final_info": self._info(i, reasons[i])}))
+                self._restart(i)
+                reasons[i] = None
+        infos = self._infos(reasons)
         for i, final in finals:
             infos = self._add_info(infos, final, i)
-        self._obs = concatenate(self.single_observation_space, observations, self._obs)
         self._autoreset = terminated | truncated
-        return deepcopy(self._obs), rewards, terminated, truncated, infos
+        return self._obs.copy(), rewards, terminated, truncated, infos
 
-    def _infos(self, each: list[dict]) -> dict:
-        """The vector's info of one info per environment: what Gymnasium's ``_add_info`` builds
-        environment by environment, built key by key when every environment has the same flat
-        keys (`stacked_infos`)."""
-        infos = stacked_infos(each)
-        if infos is None:
-            infos = {}
-            for i, info in enumerate(each):
-                infos = self._add_info(infos, info, i)
-        return infos
+    def _restart(self, i: int, **kwargs) -> None:
+        """Reset environment i (``kwargs`` to `PathFollowEnv.reset`) and take its episode over."""
+        env = self.envs[i]
+        obs, info = env.reset(**kwargs)
+        s, hint, row, episode = env.episode_start()
+        self._obs[i], self._rows[i] = obs, row
+        self._t[i], self._s[i], self._hint[i], self._stalled[i], self._last_a0[i] = info["t"], s, hint, 0.0, 0.0
+        self._soil[i], self._terrain[i] = info["soil"], info["terrain"]
+        self._masks[i] = env.plant.status[PS_BOGGED]
+        self._event[i] = None
+        self._episodes.restart(i, episode)
 
-    def _plants(self) -> PlantBatch:
-        """The batch of the environments' plants (rebuilt when a reset gave one a new plant)."""
+    def _reasons(self, idx: np.ndarray, done: np.ndarray, codes: np.ndarray, stalled: np.ndarray) -> np.ndarray:
+        """Each stepped environment's end (`PathFollowEnv._termination`): ``fault`` (fewer steps
+        done than asked), a terminal event, or a training end (``codes``); None where none.
+        The stall time counts on where no fault and no event ended the step."""
+        reasons = np.full(self.num_envs, None, dtype=object)
+        substeps = self.envs[0].substeps
+        fault = done[idx] < substeps
+        reasons[idx[fault]] = "fault"
+        check = idx[~fault]
+        for i, event in zip(check, self._episodes.first(check)):
+            self._event[i] = event
+            if event is not None:
+                reasons[i] = event.kind
+            else:
+                self._stalled[i] = stalled[i]
+                if codes[i] != NO_END:
+                    reasons[i] = END_REASONS[codes[i]]
+        return reasons
+
+    def _info(self, i: int, reason) -> dict:
+        """Environment i's info as `PathFollowEnv` gives it (``reason``: its end, or None)."""
+        info = {"t": float(self._t[i]), "s": float(self._s[i]),
+                **{key: float(self._rows[i, c]) for key, c in _INFO_ROWS.items()},
+                "soil": self._soil[i], "terrain": self._terrain[i], "bogged": bogged_wheels(int(self._masks[i]))}
+        if reason is not None:
+            info["reason"] = reason
+            if reason != "time_limit" and self._event[i] is not None:  # terminated, an event found
+                info["event"] = self._event[i].detail
+        return info
+
+    def _infos(self, reasons: np.ndarray) -> dict:
+        """The vector's info, key by key as Gymnasium's ``_add_info`` builds it from each
+        environment's `_info` (``reasons``: each environment's end, or None)."""
+        n = self.num_envs
+        every = np.ones(n, dtype=np.bool_)
+        infos = {"t": self._t.copy(), "s": self._s.copy()}
+        infos.update({key: self._rows[:, c].copy() for key, c in _INFO_ROWS.items()})
+        bogged = np.full(n, None, dtype=object)
+        for i in range(n):
+            bogged[i] = bogged_wheels(int(self._masks[i]))
+        infos.update(soil=self._soil.copy(), terrain=self._terrain.copy(), bogged=bogged)
+        out = {}
+        for key, value in infos.items():
+            out[key], out[f"_{key}"] = value, every.copy()
+        has_reason = reasons.astype(bool)
+        if has_reason.any():
+            out["reason"], out["_reason"] = reasons.copy(), has_reason
+            detail = np.full(n, None, dtype=object)
+            for i in np.flatnonzero(has_reason):
+                if reasons[i] != "time_limit" and self._event[i] is not None:  # terminated, an event found
+                    detail[i] = self._event[i].detail
+            has_event = detail.astype(bool)
+            if has_event.any():
+                out["event"], out["_event"] = detail, has_event
+        return out
+
+    def _plants(self) -> tuple[PlantBatch, PlantRows]:
+        """The batch of the environments' plants and their observation calls (rebuilt when a
+        reset gave one a new plant)."""
         plants = [env.plant for env in self.envs]
         if self._batch is None or any(a is not b for a, b in zip(self._batch.plants, plants)):
-            self._batch = PlantBatch(plants, self.threads)
-        return self._batch
+            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants)
+        return self._batch, self._rows_call
 
     def close_extras(self, **kwargs) -> None:
         for env in self.envs:
             env.close()
 
 
-def stacked_infos(each: list[dict]) -> dict | None:
-    """``VectorEnv._add_info`` of every environment's info at once, key by key: for each key an
-    array over the environments (numbers: of the first value's type; arrays: stacked with the
-    first one's dtype; anything else: an object array) and its mask ``_key``, all True. None
-    when the environments' keys differ or a value is a dict (then ``_add_info`` it is)."""
-    keys = list(each[0])
-    if any(list(info) != keys for info in each):
-        return None
-    n, out = len(each), {}
-    for key in keys:
-        values = [info[key] for info in each]
-        first = values[0]
-        if isinstance(first, dict) or key == "final_obs":
-            return None
-        if type(first) in (int, float, bool) or isinstance(first, np.number):
-            array = np.array(values, dtype=type(first))
-        elif isinstance(first, np.ndarray):
-            array = np.array(values, dtype=first.dtype)
-        else:
-            array = np.full(n, fill_value=None, dtype=object)
-            for i, value in enumerate(values):
-                array[i] = value
-        out[key], out[f"_{key}"] = array, np.ones(n, dtype=np.bool_)
-    return out
+def _checked(actions: np.ndarray, moving: np.ndarray) -> np.ndarray:
+    """The actions as float (num_envs, 2), clipped to [-1, 1]; the first row of a moving
+    environment that `checked_action` refuses raises its `ActionError`."""
+    try:
+        a = np.asarray(actions, dtype=np.float64)
+        ok = bool(np.isfinite(a[moving]).all())
+    except (TypeError, ValueError):
+        a, ok = None, False
+    if not ok:
+        a = np.array([checked_action(row) if go else (0.0, 0.0) for row, go in zip(actions, moving)])
+    return np.clip(a, -1.0, 1.0)

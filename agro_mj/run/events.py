@@ -86,7 +86,8 @@ def terminal_events(events) -> list[Event]:
 
 class Rows:
     """A run's rows as columns by name: a 2-D float array and its column names (the result
-    table before it becomes a DataFrame, or a DataFrame itself)."""
+    table before it becomes a DataFrame, or a DataFrame itself); or the last rows of many
+    episodes, a 3-D array (episode, row, column) (`agro_mj.run.event_screen`)."""
 
     def __init__(self, data, names=None):
         if names is None:  # a DataFrame
@@ -98,14 +99,14 @@ class Rows:
         return len(self.data)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.data[:, self.index[name]]
+        return self.data[..., self.index[name]]
 
     def __contains__(self, name: str) -> bool:
         return name in self.index
 
     def wheels(self, signal: str) -> np.ndarray:
-        """(n, 4) of ``signal_w`` for the wheels ``fl fr rl rr``."""
-        return self.data[:, [self.index[f"{signal}_{w}"] for w in WHEELS]]
+        """(n, 4) of ``signal_w`` for the wheels ``fl fr rl rr`` ((..., 4) of a block of rows)."""
+        return self.data[..., [self.index[f"{signal}_{w}"] for w in WHEELS]]
 
 
 def detect(table, run, names=None, kernel_bogged=None) -> list[Event]:
@@ -157,13 +158,26 @@ def tip_over_limits(vehicle) -> tuple[float, float]:
     return vehicle.tip_over_attitude
 
 
+def tipped_rows(table, vehicle) -> np.ndarray:
+    """Rows whose |roll| or |pitch| is beyond `tip_over_limits` (``rolled_over``)."""
+    roll_max, pitch_max = tip_over_limits(vehicle)
+    with np.errstate(invalid="ignore"):
+        return (np.abs(table["roll"]) > roll_max) | (np.abs(table["pitch"]) > pitch_max)
+
+
+def unloaded_rows(table) -> np.ndarray:
+    """Rows with two or more wheels carrying no load (``rolled_over``'s chassis on the ground)."""
+    with np.errstate(invalid="ignore"):
+        return (table.wheels("fz") <= 0.0).sum(axis=-1) >= 2
+
+
 def rolled_over(table, vehicle, heightfield) -> Event | None:
     roll_max, pitch_max = tip_over_limits(vehicle)
     roll, pitch = np.abs(_col(table, "roll")), np.abs(_col(table, "pitch"))
     t = _col(table, "t")
     with np.errstate(invalid="ignore"):
-        tipped = (roll > roll_max) | (pitch > pitch_max)
-        unloaded = (table.wheels("fz") <= 0.0).sum(axis=1) >= 2
+        tipped = tipped_rows(table, vehicle)
+        unloaded = unloaded_rows(table)
         touching = unloaded.copy()
         if unloaded.any():  # the box's clearance only where two wheels are off the ground
             rows = np.flatnonzero(unloaded)
@@ -186,6 +200,20 @@ def rolled_over(table, vehicle, heightfield) -> Event | None:
     return Event(float(t[k]), "rolled_over", detail)
 
 
+def deep_rows(table, vehicle) -> np.ndarray:
+    """Rows with a wheel sunk deeper than the wheel radius (``bogged_down``)."""
+    with np.errstate(invalid="ignore"):
+        return (table.wheels("sinkage") > vehicle.wheel_radius).any(axis=-1)
+
+
+def sunk_rows(table) -> np.ndarray:
+    """Rows with at most one wheel unloaded and a wheel in the soil: where ``bogged_down``
+    looks whether the chassis box rests on the ground."""
+    with np.errstate(invalid="ignore"):
+        loaded = (table.wheels("fz") <= 0.0).sum(axis=-1) <= 1
+    return loaded & (np.nan_to_num(table.wheels("sinkage")).max(axis=-1) > 0.0)
+
+
 def bogged(table, vehicle, heightfield, kernel_bogged=None) -> Event | None:
     """The wheels sank to the chassis (module docstring): the first row where a wheel's sinkage
     exceeds the wheel radius, the kernel reported a wheel whose soil cannot carry its static load
@@ -196,7 +224,6 @@ def bogged(table, vehicle, heightfield, kernel_bogged=None) -> Event | None:
     t = _col(table, "t")
     with np.errstate(invalid="ignore"):
         deep = sink > r0
-        loaded = (table.wheels("fz") <= 0.0).sum(axis=1) <= 1
     found = []
     k = _first(deep.any(axis=1))
     if k is not None:
@@ -208,8 +235,7 @@ def bogged(table, vehicle, heightfield, kernel_bogged=None) -> Event | None:
         found.append(Event(float(when), "bogged_down", f"wheels {' '.join(wheels)} cannot carry their static load "
                                                        f"at any sinkage up to the wheel radius ({1000 * r0:.0f} mm)"))
     resting = np.zeros(len(t), bool)
-    sunk = np.nan_to_num(sink).max(axis=1) > 0.0
-    rows = np.flatnonzero(loaded & sunk)
+    rows = np.flatnonzero(sunk_rows(table))
     if rows.size:  # the box's clearance only where the wheels are in the soil
         resting[rows] = chassis_clearance(Rows(table.data[rows], list(table.index)), vehicle,
                                           heightfield) < CHASSIS_REST
@@ -247,8 +273,13 @@ def _passes(table: Rows) -> np.ndarray:
     return table["pass_index"] if "pass_index" in table else np.zeros(len(table))
 
 
+def braked_rows(table) -> np.ndarray:
+    """Rows commanded to brake (``sliding``)."""
+    return table["mode"] == MODE_BRAKE
+
+
 def sliding(table) -> Event | None:
-    braked = table["mode"] == MODE_BRAKE
+    braked = braked_rows(table)
     t, x, y = _col(table, "t"), _col(table, "x"), _col(table, "y")
     for start, stop in _segments(braked, _passes(table)):
         settled = np.flatnonzero(t[start:stop] >= t[start] + SETTLE_TIME)
@@ -265,19 +296,37 @@ def sliding(table) -> Event | None:
     return None
 
 
+def wheel_centres_xy(table, vehicle) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) [m] of the four wheel centres of each row, (..., 4) each."""
+    yaw = _col(table, "yaw")
+    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
+    arm = np.asarray(vehicle.corner_positions)[:, :2] - np.asarray(vehicle.chassis_com)[:2]
+    wx = _col(table, "x")[..., None] + c * arm[:, 0] - s * arm[:, 1]
+    wy = _col(table, "y")[..., None] + s * arm[:, 0] + c * arm[:, 1]
+    return wx, wy
+
+
+def beyond_rows(wx, wy, extent) -> np.ndarray:
+    """Rows with a wheel centre (`wheel_centres_xy`) beyond ``extent`` (x0, x1, y0, y1) [m]
+    (``left_terrain``; each bound a number, or an array broadcasting against the rows'
+    leading axes)."""
+    x0, x1, y0, y1 = (np.asarray(b)[..., None] for b in extent)
+    with np.errstate(invalid="ignore"):
+        return ((wx < x0) | (wx > x1) | (wy < y0) | (wy > y1)).any(axis=-1)
+
+
+def has_edge(terrain) -> bool:
+    """Whether a robot can leave ``terrain`` (a level plane of one soil extends without end)."""
+    one_soil = terrain.soil_map is None or len(terrain.soil_map.soils) == 1
+    return not (np.ptp(terrain.heightfield.heights) == 0.0 and one_soil)
+
+
 def left_terrain(table, vehicle, terrain) -> Event | None:
     hf = terrain.heightfield
     x0, x1, y0, y1 = hf.extent
-    yaw = _col(table, "yaw")
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    arm = np.asarray(vehicle.corner_positions)[:, :2] - np.asarray(vehicle.chassis_com)[:2]
-    wx = _col(table, "x")[:, None] + c * arm[:, 0] - s * arm[:, 1]
-    wy = _col(table, "y")[:, None] + s * arm[:, 0] + c * arm[:, 1]
-    with np.errstate(invalid="ignore"):
-        out = ((wx < x0) | (wx > x1) | (wy < y0) | (wy > y1)).any(axis=1)
-    k = _first(out)
-    one_soil = terrain.soil_map is None or len(terrain.soil_map.soils) == 1
-    if k is None or (np.ptp(hf.heights) == 0.0 and one_soil):
+    wx, wy = wheel_centres_xy(table, vehicle)
+    k = _first(beyond_rows(wx, wy, hf.extent))
+    if k is None or not has_edge(terrain):
         return None  # none beyond, or a level plane of one soil, which has no edge
     return Event(float(table["t"][k]), "left_terrain",
                  f"a wheel at x = {wx[k].mean():.2f} m, y = {wy[k].mean():.2f} m is beyond the heightfield "
@@ -302,6 +351,18 @@ def traction_limited(table, vehicle) -> Event | None:
                                         "its limit")
 
 
+def driving_rows(table) -> np.ndarray:
+    """Rows where the driver commands driving at `STUCK_MIN_COMMAND` or more (``stuck``)."""
+    return (table["mode"] == MODE_DRIVE) & (np.nan_to_num(table["speed_cmd"]) >= STUCK_MIN_COMMAND)
+
+
+def forward_travel(x, y, yaw) -> np.ndarray:
+    """The travel [m] forward along the heading from each row to the next, along the last axis
+    (a robot dragged backward makes no progress; not finite: 0)."""
+    forward = np.diff(x, axis=-1) * np.cos(yaw[..., :-1]) + np.diff(y, axis=-1) * np.sin(yaw[..., :-1])
+    return np.nan_to_num(forward)
+
+
 def _no_progress(table, window: float, fraction: float, speed: float | None = None,
                  full=None, moving: bool = False) -> tuple[float, float, float] | None:
     """(t, distance covered, distance commanded) at the first row where, for ``window`` [s], the
@@ -312,7 +373,7 @@ def _no_progress(table, window: float, fraction: float, speed: float | None = No
     distance commanded or `STUCK_SPEED` times the window); None if never."""
     t = _col(table, "t")
     cmd = np.nan_to_num(_col(table, "speed_cmd"))
-    driving = (table["mode"] == MODE_DRIVE) & (cmd >= STUCK_MIN_COMMAND)
+    driving = driving_rows(table)
     if full is not None:
         driving &= full
     x, y, yaw = _col(table, "x"), _col(table, "y"), _col(table, "yaw")
@@ -320,11 +381,7 @@ def _no_progress(table, window: float, fraction: float, speed: float | None = No
         if t[stop - 1] - t[start] < window:
             continue
         tt = t[start:stop]
-        # progress: the travel forward along the heading (a robot dragged backward makes none)
-        heading = yaw[start:stop - 1]
-        forward = np.diff(x[start:stop]) * np.cos(heading) + np.diff(y[start:stop]) * np.sin(heading)
-        step = np.concatenate([[0.0], np.nan_to_num(forward)])
-        covered = np.cumsum(step)
+        covered = np.cumsum(np.concatenate([[0.0], forward_travel(x[start:stop], y[start:stop], yaw[start:stop])]))
         commanded = np.concatenate([[0.0], np.cumsum(0.5 * (cmd[start:stop][1:] + cmd[start:stop][:-1]) * np.diff(tt))])
         back = np.searchsorted(tt, tt - window, side="right") - 1  # the row ``window`` before each
         full_window = back >= 0

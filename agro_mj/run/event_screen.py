@@ -1,0 +1,113 @@
+"""Which of many episodes may have reached a terminal event (`agro_mj.run.events`) at their
+newest rows: a necessary condition of each terminal rule, evaluated on the last rows of all
+episodes at once with the rules' own row tests, so that `agro_mj.run.events.detect` runs only
+for the episodes flagged and the first event found is detect's, exactly.
+
+Every rule looks back, never ahead: whether it holds at a row follows from that row and the
+rows before it. So an episode checked after every new row, whose checks found nothing so far,
+can have a new event only at a row not checked before, or one whose command changed since
+(an episode's newest row holds the command of the period before it until the next command
+replaces it, `agro_mj.gym.episode_events`): at its last two rows. There each rule needs
+
+- ``rolled_over``: the row tipped (`tipped_rows`) or two wheels unloaded (`unloaded_rows`:
+  the chassis on the ground needs them);
+- ``bogged_down``: a wheel deeper than its radius (`deep_rows`), the kernel's report, or the
+  chassis box within `CHASSIS_REST` of the ground with the wheels sunk (`sunk_rows`,
+  `chassis_clearance`);
+- ``sliding``: the row braked (`braked_rows`; an episode that only drives never slides);
+- ``left_terrain``: a wheel centre beyond the heightfield (`beyond_rows`);
+- ``stuck``: every row of the `STUCK_TIME` window before it driving (`driving_rows`) and the
+  travel forward over the window (`forward_travel`) below `STUCK_SPEED` times its length.
+
+Sums and trigonometry computed over other rows than detect's may differ in the last bits:
+each measured test has a `MARGIN` of slack (a wider screen, never a missed event).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
+                                chassis_clearance, deep_rows, driving_rows, forward_travel, has_edge, sunk_rows, tipped_rows,
+                                unloaded_rows, wheel_centres_xy)
+
+MARGIN = 1e-6
+"""Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""
+WINDOW_COLUMNS = ("t", "x", "y", "yaw", "mode", "speed_cmd")
+"""The columns the ``stuck`` screen reads over its window."""
+
+
+def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: list, extents: np.ndarray,
+           kernel_bogged: np.ndarray) -> np.ndarray:
+    """Per episode, whether one of its two newest rows may hold a terminal event (module
+    docstring). ``last``: the episodes' last two rows, (episodes, 2, columns) with detect's
+    names; ``window``: their last rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, the
+    newest last; an episode shorter than the window repeats its first row before it);
+    ``complete``: whether the window starts at the episode's first row; ``terrains`` each
+    episode's `agro_mj.terrain.presets.Terrain` and ``extents`` (episodes, 4) their
+    `edge_extent`; ``kernel_bogged``: whether the plant reported a wheel that its soil cannot
+    carry. One vehicle for all episodes."""
+    flags = kernel_bogged.copy()
+    flags |= (tipped_rows(last, vehicle) | unloaded_rows(last) | deep_rows(last, vehicle)
+              | braked_rows(last)).any(axis=1)
+    flags |= _resting(last, vehicle, terrains) | _beyond(last, vehicle, extents)
+    flags |= _stuck(window, complete)
+    return flags
+
+
+def _groups(terrains: list):
+    """(terrain, episode indices) of each distinct terrain."""
+    seen: dict = {}
+    for i, terrain in enumerate(terrains):
+        seen.setdefault(id(terrain), (terrain, []))[1].append(i)
+    return [(terrain, np.array(idx)) for terrain, idx in seen.values()]
+
+
+def _resting(last: Rows, vehicle, terrains: list) -> np.ndarray:
+    """The chassis box within `CHASSIS_REST` (+ `MARGIN`) of the ground, the wheels sunk."""
+    sunk = sunk_rows(last)
+    out = np.zeros(sunk.shape[0], dtype=bool)
+    if not sunk.any():
+        return out
+    for terrain, idx in _groups(terrains):
+        ep, row = np.nonzero(sunk[idx])
+        if ep.size:
+            rows = Rows(last.data[idx[ep], row], list(last.index))
+            near = chassis_clearance(rows, vehicle, terrain.heightfield) < CHASSIS_REST + MARGIN
+            out[idx[ep[near]]] = True
+    return out
+
+
+def edge_extent(terrain) -> tuple[float, float, float, float]:
+    """The extent (x0, x1, y0, y1) [m] a robot leaves ``terrain`` beyond, shrunk by `MARGIN`;
+    infinite for a terrain without an edge (`agro_mj.run.events.has_edge`)."""
+    if not has_edge(terrain):
+        return -np.inf, np.inf, -np.inf, np.inf
+    x0, x1, y0, y1 = terrain.heightfield.extent
+    return x0 + MARGIN, x1 - MARGIN, y0 + MARGIN, y1 - MARGIN
+
+
+def _beyond(last: Rows, vehicle, extents: np.ndarray) -> np.ndarray:
+    """A wheel centre beyond an `edge_extent`."""
+    wx, wy = wheel_centres_xy(last, vehicle)
+    return beyond_rows(wx, wy, tuple(extents[:, k, None] for k in range(4))).any(axis=1)
+
+
+def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
+    """Driving over the `STUCK_TIME` before one of the two newest rows with a travel forward
+    below `STUCK_SPEED` x its length (+ `MARGIN`); a window that does not reach back
+    `STUCK_TIME` flags its episode unless it starts at the episode's first row."""
+    t = window["t"]
+    n = t.shape[1]
+    covered = np.cumsum(np.concatenate([np.zeros((t.shape[0], 1)),
+                                        forward_travel(window["x"], window["y"], window["yaw"])], axis=1), axis=1)
+    stops = np.where(driving_rows(window), -1, np.arange(n))
+    last_stop = np.maximum.accumulate(stops, axis=1)  # the last row not driving up to each
+    rows = np.arange(t.shape[0])
+    out = np.zeros(t.shape[0], dtype=bool)
+    for i in (n - 2, n - 1):
+        j = (t <= (t[:, i] - STUCK_TIME)[:, None]).sum(axis=1) - 1  # the row STUCK_TIME before row i
+        back = np.maximum(j, 0)
+        slow = covered[:, i] - covered[rows, back] < STUCK_SPEED * (t[:, i] - t[rows, back]) + MARGIN
+        out |= np.where(j >= 0, (last_stop[:, i] < j) & slow, ~complete)
+    return out
