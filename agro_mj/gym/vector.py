@@ -166,7 +166,7 @@ class PathFollowVectorEnv(VectorEnv):
         self._t[i], self._s[i], self._hint[i], self._stalled[i], self._last_a0[i] = info["t"], s, hint, 0.0, 0.0
         self._soil[i], self._terrain[i] = info["soil"], info["terrain"]
         self._masks[i] = env.plant.status[PS_BOGGED]
-        self._event[i] = None
+        self._event[i], self._steps[i] = None, 0
         self._episodes.restart(i, episode)
 
     def _reasons(self, idx: np.ndarray, done: np.ndarray, codes: np.ndarray, stalled: np.ndarray) -> np.ndarray:
