@@ -113,7 +113,7 @@ class EpisodesEvents:
         self._kernel[i] = episode.kernel_bogged
         self._ended[i] = False
 
-    def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode: int) -> None:
+    def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode) -> None:
         """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`)."""
         pos = self._n[idx] - 1
         self._rows[idx, pos, -3], self._rows[idx, pos, -2], self._rows[idx, pos, -1] = speed_cmd, steer_cmd, mode
@@ -126,8 +126,9 @@ class EpisodesEvents:
                 self._kernel[i] = (float(t[k]), bogged_wheels(int(masks[k])))
 
     def log(self, idx: np.ndarray, t: np.ndarray, rows: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray,
-            mode: int) -> None:
-        """Add each episode in ``idx`` its row observed at ``t`` [s] with the command held after it."""
+            mode) -> None:
+        """Add each episode in ``idx`` its row observed at ``t`` [s] with the command held after
+        it (``mode``: one for all, or one each)."""
         if (self._n[idx] == self._rows.shape[1]).any():
             self._grow()
         block = np.empty((len(idx), len(NAMES)))

@@ -1,0 +1,136 @@
+"""The vectorised environment's screened terminal events (`agro_mj.gym.episode_events.
+EpisodesEvents`, `agro_mj.run.event_screen`) equal ``detect``'s over every row of the episode
+(reference: `EpisodeEvents`, which runs the full ``detect`` after every row), event kind, time
+and detail, at every step of episodes that end by each terminal event."""
+
+import math
+
+import numpy as np
+import pytest
+
+from agro_mj.constants import WHEELS
+from agro_mj.gym.episode_events import EpisodeEvents, EpisodesEvents
+from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_DRIVE
+from agro_mj.plants.layout import OBSERVATION_INDEX, PLANT_COLUMNS
+from agro_mj.run import events as E
+from agro_mj.run.description import describe
+
+RATE = 20.0  # rows per second: the environment's control rate
+SECONDS = 3.5
+
+
+@pytest.fixture(scope="module")
+def runs():
+    return {"sand": describe("straight", model="analytic", soil="sandy_loam", duration=SECONDS),
+            "bumps": describe("straight", model="analytic", terrain="bumps", duration=SECONDS)}
+
+
+def _box_z(run, clearance):
+    """The CoM height [m] at which the level chassis box's lowest corner is ``clearance`` above flat ground."""
+    names = ["t", "x", "y", "z", "roll", "pitch", "yaw"]
+    rows = E.Rows(np.zeros((1, len(names))), names)
+    return clearance - E.chassis_clearance(rows, run.vehicle, run.terrain.heightfield)[0]
+
+
+def _episode(run, **columns):
+    """(rows (n, plant columns), speed command (n,), mode (n,)) of an episode at `RATE`: each
+    column a number or a function of t; by default driving along x at 1 m/s, commanded 1 m/s,
+    the wheels loaded and the chassis 5 cm above the ground."""
+    t = np.arange(int(SECONDS * RATE) + 1) / RATE
+    values = {"x": lambda tt: 1.0 * tt, "z": _box_z(run, 0.05), "vx": 1.0, "speed_cmd": 1.0, "mode": MODE_DRIVE,
+              **{f"fz_{w}": 245.0 for w in WHEELS}}
+    values.update(columns)
+    rows = np.zeros((t.size, len(PLANT_COLUMNS)))
+    out = {}
+    for name, v in values.items():
+        col = np.array([v(tt) for tt in t], dtype=float) if callable(v) else np.full(t.size, float(v))
+        if name in OBSERVATION_INDEX:
+            rows[:, OBSERVATION_INDEX[name]] = col
+        out[name] = col
+    return t, rows, out["speed_cmd"], out["mode"]
+
+
+def _cases(runs):
+    """(run, episode, kernel report step or None, the event kind expected) of each case."""
+    sand, bumps = runs["sand"], runs["bumps"]
+    r0 = sand.vehicle.wheel_radius
+    roll_max = sand.vehicle.tip_over_attitude[0]
+    sunk_z = _box_z(sand, -0.002)
+    return [
+        (sand, _episode(sand, x=0.0, vx=0.0, speed_cmd=0.5), None, "stuck"),  # commanded, not moving
+        (sand, _episode(sand, x=lambda t: 0.01 * t, speed_cmd=lambda t: 0.0 if t < 0.8 else 0.4), None, "stuck"),
+        (sand, _episode(sand, **{f"sinkage_{w}": (lambda t: r0 * t / 2.0) for w in WHEELS}), None, "bogged_down"),
+        (sand, _episode(sand, z=lambda t: sunk_z if t > 0.6 else _box_z(sand, 0.05),
+                        **{f"sinkage_{w}": 0.05 for w in WHEELS}), None, "bogged_down"),  # the box on the soil
+        (sand, _episode(sand), 31, "bogged_down"),  # the kernel's report
+        (sand, _episode(sand, roll=lambda t: roll_max * t / 2.0), None, "rolled_over"),  # tipped
+        (sand, _episode(sand, z=lambda t: sunk_z if t > 1.0 else _box_z(sand, 0.05),
+                        fz_fl=lambda t: 0.0 if t > 1.0 else 245.0, fz_rl=lambda t: 0.0 if t > 1.0 else 245.0),
+         None, "rolled_over"),  # on the chassis, two wheels in the air
+        (bumps, _episode(bumps, x=lambda t: bumps.terrain.heightfield.extent[1] - 1.5 + 1.0 * t), None,
+         "left_terrain"),
+        (sand, _episode(sand, mode=lambda t: MODE_BRAKE if t > 0.5 else MODE_DRIVE,
+                        x=lambda t: 0.0 if t < 1.8 else 0.02 * t), None, "sliding"),  # not in an environment
+        (sand, _episode(sand), None, None),  # driving on
+        (bumps, _episode(bumps, x=lambda t: 2.0 + 1.0 * t), None, None),
+    ]
+
+
+def test_screened_events_equal_detect_at_every_step(runs, monkeypatch):
+    """All cases in one batch, stepped as the vectorised environment logs them (the newest
+    row's command replaced by the next one); after every row each episode's screened first
+    event is the reference's (kind, time, detail), also after it ended; the episodes without
+    an event never ran ``detect`` (the screen screens)."""
+    from agro_mj.gym import episode_events
+
+    detected = []
+    full = episode_events.first_terminal
+
+    def counted(rows, run, kernel_bogged):
+        detected.append(len(rows))
+        return full(rows, run, kernel_bogged)
+
+    cases = _cases(runs)
+    n = len(cases)
+    batch = EpisodesEvents(n, RATE, 8)  # small: the rows array grows while logging
+    singles = []
+    for i, (run, (t, rows, cmd, mode), _, _) in enumerate(cases):
+        single = EpisodeEvents(run, 8)
+        single.log(0.0, rows[0], cmd[0], 0.0, int(mode[0]))
+        batch.restart(i, single)
+        singles.append(single)
+    idx = np.arange(n)
+    first_seen = [None] * n
+    screened_calls = np.zeros(n, dtype=int)
+    steps = len(cases[0][1][0])
+    for k in range(1, steps):
+        t = np.array([c[1][0][k] for c in cases])
+        cmd = np.array([c[1][2][k - 1] for c in cases])  # the command of the period before row k ...
+        held = np.array([c[1][2][k] for c in cases])  # ... and the one after it, which replaces it at the next step
+        for i, (run, (_, rows, _, mode), kernel_step, _) in enumerate(cases):
+            mask = 0b0101 if kernel_step is not None and k >= kernel_step else 0
+            singles[i].plant_status(t[i], np.array([0, 0, 0, mask]))
+            singles[i].log(t[i], rows[k], cmd[i], 0.0, int(mode[k]))
+        modes = np.array([c[1][3][k] for c in cases])
+        masks = np.array([0b0101 if c[2] is not None and k >= c[2] else 0 for c in cases])
+        batch.plant_status(idx, t, masks)
+        batch.log(idx, t, np.array([c[1][1][k] for c in cases]), cmd, np.zeros(n), modes)
+        for i in idx:
+            detected.clear()
+            monkeypatch.setattr(episode_events, "first_terminal", counted)
+            batch.first(np.array([i]))
+            monkeypatch.setattr(episode_events, "first_terminal", full)
+            screened_calls[i] += len(detected)
+        screened = batch.first(idx)
+        for i in idx:
+            expected = singles[i].first()
+            assert screened[i] == expected, (k, cases[i][3])
+            if expected is not None and first_seen[i] is None:
+                first_seen[i] = expected
+        for i in idx:
+            singles[i].command(held[i], 0.0, int(modes[i]))
+        batch.command(idx, held, np.zeros(n), modes)
+    assert [e.kind if e else None for e in first_seen] == [c[3] for c in cases]
+    assert screened_calls[-2:].sum() == 0 and screened_calls.sum() < n * steps / 2
+    stuck = first_seen[0]
+    assert stuck.t == pytest.approx(E.STUCK_TIME) and math.isclose(first_seen[4].t, 31 / RATE)
