@@ -134,3 +134,52 @@ def test_screened_events_equal_detect_at_every_step(runs, monkeypatch):
     assert screened_calls[-2:].sum() == 0 and screened_calls.sum() < n * steps / 2
     stuck = first_seen[0]
     assert stuck.t == pytest.approx(E.STUCK_TIME) and math.isclose(first_seen[4].t, 31 / RATE)
+
+
+def _left(k):
+    """Steer left for 15 steps, then straight on: off the heightfield's side, heading under 90 deg."""
+    return [0.5 if k < 15 else 0.0, 0.6]
+
+
+@pytest.mark.parametrize("kwargs, action, reason", [
+    (dict(off_course=100.0), lambda k: [1.0, 1.0], "rolled_over"),  # full lock, top speed
+    (dict(soil="snow"), lambda k: [0.0, 0.0], "bogged_down"),
+    (dict(terrain="slope_10", soil="dry_sand", off_course=100.0), lambda k: [0.0, -0.9], "stuck"),  # uphill, slowly
+    (dict(terrain="bumps", off_course=100.0), _left, "left_terrain"),
+])
+def test_vector_episodes_end_by_each_terminal_event_as_the_single_environments(kwargs, action, reason):
+    """Two environments (different starts) on the vector and on Gymnasium's SyncVectorEnv of the
+    single environment (full ``detect`` every step): the same steps, rewards, flags and infos
+    (``reason``, ``event``: kind, detail; ``t``: its time) until both ended by ``reason``."""
+    import gymnasium
+    from gymnasium.vector import SyncVectorEnv
+
+    from agro_mj.gym import ENV_ID
+    from agro_mj.gym.vector import PathFollowVectorEnv
+
+    kw = dict(model="analytic", start_offset=0.3, max_time=20.0, max_episode_steps=-1, **kwargs)
+    vec = PathFollowVectorEnv(num_envs=2, threads=2, **kw)
+    sync = SyncVectorEnv([lambda: gymnasium.make(ENV_ID, **kw)] * 2)
+    o1, i1 = vec.reset(seed=3)
+    o2, i2 = sync.reset(seed=3)
+    ended = np.zeros(2, dtype=bool)
+    for k in range(200):
+        a = np.array([action(k)] * 2)
+        o1, r1, t1, u1, i1 = vec.step(a)
+        o2, r2, t2, u2, i2 = sync.step(a)
+        np.testing.assert_array_equal(o1, o2)
+        np.testing.assert_array_equal(r1, r2)
+        np.testing.assert_array_equal(t1, t2)
+        np.testing.assert_array_equal(u1, u2)
+        assert sorted(i1) == sorted(i2)
+        for key in i1:
+            assert i1[key].dtype == i2[key].dtype, key
+            np.testing.assert_array_equal(i1[key], i2[key], err_msg=key)
+        if t1.any():
+            assert list(i1["reason"][t1]) == [reason] * int(t1.sum()) and all(i1["_event"][t1])
+            ended |= t1
+        if ended.all():
+            break
+    assert ended.all()
+    vec.close()
+    sync.close()
