@@ -28,8 +28,8 @@ from __future__ import annotations
 import numpy as np
 
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
-                                chassis_clearance, deep_rows, driving_rows, forward_travel, has_edge, sunk_rows, tipped_rows,
-                                unloaded_rows, wheel_centres_xy)
+                                chassis_clearance, deep_rows, driving_rows, forward_travel, has_edge, sunk_rows,
+                                tipped_rows, unloaded_rows, wheel_centres_xy)
 
 MARGIN = 1e-6
 """Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""

@@ -94,7 +94,7 @@ def test_screened_events_equal_detect_at_every_step(runs, monkeypatch):
     n = len(cases)
     batch = EpisodesEvents(n, RATE, 8)  # small: the rows array grows while logging
     singles = []
-    for i, (run, (t, rows, cmd, mode), _, _) in enumerate(cases):
+    for i, (run, (_, rows, cmd, mode), _, _) in enumerate(cases):
         single = EpisodeEvents(run, 8)
         single.log(0.0, rows[0], cmd[0], 0.0, int(mode[0]))
         batch.restart(i, single)
@@ -107,7 +107,7 @@ def test_screened_events_equal_detect_at_every_step(runs, monkeypatch):
         t = np.array([c[1][0][k] for c in cases])
         cmd = np.array([c[1][2][k - 1] for c in cases])  # the command of the period before row k ...
         held = np.array([c[1][2][k] for c in cases])  # ... and the one after it, which replaces it at the next step
-        for i, (run, (_, rows, _, mode), kernel_step, _) in enumerate(cases):
+        for i, (_, (_, rows, _, mode), kernel_step, _) in enumerate(cases):
             mask = 0b0101 if kernel_step is not None and k >= kernel_step else 0
             singles[i].plant_status(t[i], np.array([0, 0, 0, mask]))
             singles[i].log(t[i], rows[k], cmd[i], 0.0, int(mode[k]))
