@@ -144,8 +144,9 @@ class EpisodesEvents:
             return []
         n = self._n[idx]
         last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
-        back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)
-        window = events.Rows(self._rows[idx[:, None, None], back[:, :, None], _WINDOW[None, None, :]], WINDOW_COLUMNS)
+        rows, columns = self._rows.shape[1:]
+        back = idx[:, None] * rows + np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # flat row numbers
+        window = events.Rows(np.take(self._rows.reshape(-1), back[:, :, None] * columns + _WINDOW), WINDOW_COLUMNS)
         kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
         runs = [self.runs[i] for i in idx]
         flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
