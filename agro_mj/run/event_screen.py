@@ -11,7 +11,7 @@ replaces it, `agro_mj.gym.episode_events`): at its last two rows. There each rul
 
 - ``rolled_over``: the row tipped (`tipped_rows`) or two wheels unloaded (`unloaded_rows`:
   the chassis on the ground needs them);
-- ``bogged_down``: a wheel deeper than its radius (`deep_rows`), the kernel's report, or the
+- ``bogged_down``: a wheel deeper than its radius (`deep_wheels`), the kernel's report, or the
   chassis box within `CHASSIS_REST` of the ground with the wheels sunk (`sunk_rows`,
   `chassis_clearance`);
 - ``sliding``: the row braked (`braked_rows`; an episode that only drives never slides);
@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
-                                chassis_clearance, deep_rows, driving_rows, forward_travel, has_edge, sunk_rows,
+                                chassis_clearance, deep_wheels, driving_rows, forward_travel, has_edge, sunk_rows,
                                 tipped_rows, unloaded_rows, wheel_centres_xy)
 
 MARGIN = 1e-6
@@ -48,7 +48,7 @@ def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: li
     `edge_extent`; ``kernel_bogged``: whether the plant reported a wheel that its soil cannot
     carry. One vehicle for all episodes."""
     flags = kernel_bogged.copy()
-    flags |= (tipped_rows(last, vehicle) | unloaded_rows(last) | deep_rows(last, vehicle)
+    flags |= (tipped_rows(last, vehicle) | unloaded_rows(last) | deep_wheels(last, vehicle).any(axis=-1)
               | braked_rows(last)).any(axis=1)
     flags |= _resting(last, vehicle, terrains) | _beyond(last, vehicle, extents)
     flags |= _stuck(window, complete)

@@ -200,10 +200,10 @@ def rolled_over(table, vehicle, heightfield) -> Event | None:
     return Event(float(t[k]), "rolled_over", detail)
 
 
-def deep_rows(table, vehicle) -> np.ndarray:
-    """Rows with a wheel sunk deeper than the wheel radius (``bogged_down``)."""
+def deep_wheels(table, vehicle) -> np.ndarray:
+    """(..., 4): the wheels of each row sunk deeper than the wheel radius (``bogged_down``)."""
     with np.errstate(invalid="ignore"):
-        return (table.wheels("sinkage") > vehicle.wheel_radius).any(axis=-1)
+        return table.wheels("sinkage") > vehicle.wheel_radius
 
 
 def sunk_rows(table) -> np.ndarray:
@@ -222,8 +222,7 @@ def bogged(table, vehicle, heightfield, kernel_bogged=None) -> Event | None:
     r0 = vehicle.wheel_radius
     sink = table.wheels("sinkage")
     t = _col(table, "t")
-    with np.errstate(invalid="ignore"):
-        deep = sink > r0
+    deep = deep_wheels(table, vehicle)
     found = []
     k = _first(deep.any(axis=1))
     if k is not None:
@@ -353,7 +352,7 @@ def traction_limited(table, vehicle) -> Event | None:
 
 def driving_rows(table) -> np.ndarray:
     """Rows where the driver commands driving at `STUCK_MIN_COMMAND` or more (``stuck``)."""
-    return (table["mode"] == MODE_DRIVE) & (np.nan_to_num(table["speed_cmd"]) >= STUCK_MIN_COMMAND)
+    return (table["mode"] == MODE_DRIVE) & (table["speed_cmd"] >= STUCK_MIN_COMMAND)  # NaN: no command
 
 
 def forward_travel(x, y, yaw) -> np.ndarray:
