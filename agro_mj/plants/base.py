@@ -20,12 +20,11 @@ import math
 from collections.abc import Mapping
 
 import numpy as np
-from numba import njit
 
 from agro_mj import constants as C
 from agro_mj.physics.aero import pack_aero
-from agro_mj.physics.contact import (D_ALPHA, D_FX, D_FY, D_FZ, D_GAMMA, D_KAPPA, D_MZ, D_SINKAGE, SOIL_MODELS,
-                                     ST_DUG, ST_GEOM, ST_JM_X, ST_JM_Y, ST_JR_X, ST_JR_Y, ST_RC, ST_SLIP, ST_ZMAX)
+from agro_mj.physics.contact import (SOIL_MODELS, ST_DUG, ST_GEOM, ST_JM_X, ST_JM_Y, ST_JR_X, ST_JR_Y, ST_RC, ST_SLIP,
+                                     ST_ZMAX)
 from agro_mj.physics.drivetrain import MODE_BRAKE, new_chassis_state, pack_chassis
 from agro_mj.physics.hitch import HITCH_CLOCK, pack_hitch
 from agro_mj.physics.wheel_ground import N_WHEEL_ROW, OPT_PRESSURE, pack_contact, pack_ground, pack_tyres
@@ -34,9 +33,8 @@ from agro_mj.plants.initial_pose import InitialPose, settled_pose
 from agro_mj.plants.parked_soil import parked_shear
 from agro_mj.plants.settled_starts import SettledStarts, plant_inputs, start_key
 from agro_mj.plants.layout import (BAD_STATE, BAD_WHEEL, CMD_MODE, CMD_SPEED, CMD_STEER, N_CMD, N_OBS, N_STATUS,
-                                   N_WHEEL_SIGNALS, O_DRIVE, O_GAMMA, O_POS, O_WHEEL, OBSERVATION_INDEX, OK, OW_ALPHA,
-                                   OW_FX, OW_FY, OW_FZ, OW_KAPPA, OW_MZ, OW_OMEGA, OW_SINKAGE, OW_SUSP, PLANT_COLUMNS,
-                                   PS_BOGGED, PS_CODE, PS_STEP, PS_WHEEL, N_WARNINGS)
+                                   N_WARNINGS, O_POS, OBSERVATION_INDEX, OK, PLANT_COLUMNS, PS_BOGGED, PS_CODE,
+                                   PS_WHEEL)
 from agro_mj.tyre import MagicFormula
 from agro_mj.tyre.mirror import mounted_packed
 from agro_mj.vehicle import Vehicle
@@ -384,38 +382,3 @@ class TyreSoilPlant:
         """Wheels sunk deeper than their radius during the last ``advance``."""
         mask = int(self.status[PS_BOGGED])
         return [w for k, w in enumerate(C.WHEELS) if mask >> k & 1] if mask else []
-
-
-@njit(cache=True)
-def wheels_done(status, step, bad, bogged):
-    """Record the outcome of `agro_mj.physics.wheel_ground.wheels_on_ground` at physics step
-    ``step``: the bogged wheels, and a ``BAD_WHEEL`` fault when a wheel's wrench is not
-    finite (``bad`` >= 0). Returns True on the fault."""
-    status[PS_BOGGED] |= bogged
-    if bad < 0:
-        return False
-    status[PS_CODE] = BAD_WHEEL
-    status[PS_STEP] = step
-    status[PS_WHEEL] = bad
-    return True
-
-
-@njit(cache=True)
-def wheel_columns(row, diag, omega, travel, motor, brakes):
-    """Write the per-wheel columns of a `PLANT_COLUMNS` row: tyre diagnostics, spin rates
-    [rad/s], suspension travels [m], motor and brake torques [N m], the tyres' camber [rad]."""
-    for k in range(4):
-        g = diag[k]
-        j = O_WHEEL + N_WHEEL_SIGNALS * k
-        row[j + OW_FZ] = g[D_FZ]
-        row[j + OW_FX] = g[D_FX]
-        row[j + OW_FY] = g[D_FY]
-        row[j + OW_MZ] = g[D_MZ]
-        row[j + OW_KAPPA] = g[D_KAPPA]
-        row[j + OW_ALPHA] = g[D_ALPHA]
-        row[j + OW_SINKAGE] = g[D_SINKAGE]
-        row[j + OW_OMEGA] = omega[k]
-        row[j + OW_SUSP] = travel[k]
-        row[O_DRIVE + 2 * k] = motor[k]
-        row[O_DRIVE + 2 * k + 1] = brakes[k]
-        row[O_GAMMA + k] = g[D_GAMMA]

@@ -21,7 +21,7 @@ from agro_mj.physics.hitch import HITCH_CLOCK, add_hitch_wrench
 from agro_mj.physics.rotations import quat_to_mat, quat_to_rpy
 from agro_mj.physics.wheel_ground import (W_AXIS, W_CENTRE, W_FORCE, W_RATE, W_TORQUE, W_VEL, ContactState, Ground,
                                           Tyres, wheels_on_ground)
-from agro_mj.plants.base import wheel_columns, wheels_done
+from agro_mj.plants.wheel_rows import wheel_columns, wheels_done
 from agro_mj.plants.camber_hinges import CamberHinges
 from agro_mj.plants.chassis_bundles import Actuators, Environment
 from agro_mj.plants.layout import (BAD_STATE, CMD_MODE, CMD_SPEED, CMD_STEER, O_ACC, O_DELTA_FL, O_DELTA_FR, O_POS,

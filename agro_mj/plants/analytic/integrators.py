@@ -28,7 +28,7 @@ from agro_mj.plants.analytic.dynamics import accelerations, servo_torques
 from agro_mj.plants.analytic.loads import body_loads
 from agro_mj.plants.analytic.rigid_body import N_SCRATCH, rotation_step
 from agro_mj.plants.analytic.wheels import road_wheel_angles, wheel_kinematics, wheel_wrenches
-from agro_mj.plants.base import wheels_done
+from agro_mj.plants.wheel_rows import wheels_done
 from agro_mj.plants.sensor_tap import CTL_COUNT, TAP_ACCEL, TAP_ALPHA, TAP_GRAVITY, TAP_OMEGA, tap_due
 from agro_mj.plants.layout import (A_F_SERVO, A_GRAV, A_IS, A_ISINV, A_IW, A_SJ, A_SKV, AUX_A, AUX_DDFL, AUX_DDFR,
                                    AUX_DFL, AUX_DFR, BAD_STATE, BAD_WHEEL, CMD_MODE, CMD_SPEED, CMD_STEER, N_X, N_Y, OK,

@@ -11,7 +11,7 @@ from numba import njit
 from agro_mj.physics.drivetrain import CS_DELTA
 from agro_mj.physics.rotations import mat3_vec, mat3t_vec, quat_to_mat, quat_to_rpy
 from agro_mj.plants.analytic.dynamics import rot_z_sym
-from agro_mj.plants.base import wheel_columns
+from agro_mj.plants.wheel_rows import wheel_columns
 from agro_mj.plants.layout import (A_CAM0, A_CAMS, A_CAMT, A_CU, A_F_CAMBER, A_F_GYRO, A_F_SERVO, AUX_DDFL, AUX_DDFR,
                                    A_F_UINERTIA, A_G, A_GRAV, A_HST, A_IS, A_IW, A_JF, A_JS, A_KB, A_SIDE,
                                    A_KS, A_MS, A_MU, A_SMAX, A_SMIN, A_SREF, AUX_A, AUX_DFL, AUX_DFR, O_ACC,
