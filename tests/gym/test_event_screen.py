@@ -14,6 +14,7 @@ from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_DRIVE
 from agro_mj.plants.layout import OBSERVATION_INDEX, PLANT_COLUMNS
 from agro_mj.run import events as E
 from agro_mj.run.description import describe
+from vector_checks import assert_same_infos, assert_same_step
 
 RATE = 20.0  # rows per second: the environment's control rate
 SECONDS = 3.5
@@ -165,16 +166,9 @@ def test_vector_episodes_end_by_each_terminal_event_as_the_single_environments(k
     ended = np.zeros(2, dtype=bool)
     for k in range(200):
         a = np.array([action(k)] * 2)
-        o1, r1, t1, u1, i1 = vec.step(a)
-        o2, r2, t2, u2, i2 = sync.step(a)
-        np.testing.assert_array_equal(o1, o2)
-        np.testing.assert_array_equal(r1, r2)
-        np.testing.assert_array_equal(t1, t2)
-        np.testing.assert_array_equal(u1, u2)
-        assert sorted(i1) == sorted(i2)
-        for key in i1:
-            assert i1[key].dtype == i2[key].dtype, key
-            np.testing.assert_array_equal(i1[key], i2[key], err_msg=key)
+        (o1, r1, t1, u1, i1), (o2, r2, t2, u2, i2) = vec.step(a), sync.step(a)
+        assert_same_step((o1, r1, t1, u1, i1), (o2, r2, t2, u2, i2))
+        assert_same_infos(i1, i2)
         if t1.any():
             assert list(i1["reason"][t1]) == [reason] * int(t1.sum()) and all(i1["_event"][t1])
             ended |= t1

@@ -10,6 +10,7 @@ from gymnasium.vector import AutoresetMode, SyncVectorEnv, VectorEnv
 import agro_mj.gym  # noqa: F401  (registers the environment)
 from agro_mj.checks import InputError
 from agro_mj.gym.vector import PathFollowVectorEnv
+from vector_checks import assert_same_infos, assert_same_step
 
 ENV_ID = "agro_mj/PathFollow-v0"
 
@@ -29,14 +30,6 @@ def _roll(envs, steps, seed=7, n=None):
         obs, rew, term, trunc, info = envs.step(_actions(rng, envs.num_envs))
         out.append((obs, rew, term, trunc, info))
     return out
-
-
-def assert_same_infos(a: dict, b: dict) -> None:
-    """Two vector infos: the same keys (masks included), equal arrays of equal dtype."""
-    assert sorted(a) == sorted(b)
-    for key in a:
-        assert a[key].dtype == b[key].dtype, key
-        np.testing.assert_array_equal(a[key], b[key], err_msg=key)
 
 
 @pytest.mark.parametrize("model", ["analytic", "multibody"])
@@ -73,12 +66,8 @@ def test_same_step_autoreset_reports_the_final_observation():
     finals = 0
     for _ in range(6):
         a = np.tile([0.0, 0.2], (2, 1))
-        o1, r1, t1, u1, i1 = vec.step(a)
-        o2, r2, t2, u2, i2 = sync.step(a)
-        np.testing.assert_array_equal(o1, o2)
-        np.testing.assert_array_equal(r1, r2)
-        np.testing.assert_array_equal(t1, t2)
-        np.testing.assert_array_equal(u1, u2)
+        (o1, r1, t1, u1, i1), (o2, r2, t2, u2, i2) = vec.step(a), sync.step(a)
+        assert_same_step((o1, r1, t1, u1, i1), (o2, r2, t2, u2, i2))
         assert ("final_obs" in i1) == ("final_obs" in i2)
         if "final_obs" in i1:
             finals += 1
