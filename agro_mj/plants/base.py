@@ -16,6 +16,7 @@ settled pose), ``_set_motion``, ``_kinetic_energy``, ``_stop``, ``_restart_clock
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Mapping
 
@@ -161,13 +162,20 @@ class TyreSoilPlant:
                    "wind": wind, "speed_control": speed_control, "torque_split": torque_split,
                    "slip_point": slip_point, "turn_slip": turn_slip, "soil_model": soil_model, "hitch": hitch,
                    **mechanics}
-        # what its settled start depends on besides the start pose (`agro_mj.plants.settled_starts`);
-        # None: ruts change the ground while it settles
-        self.start_inputs = None if ruts else plant_inputs(type(self), vehicle, self.ground_source.heightfield,
-                                                           soil_map, self.dt, options)
+        self._start_options = None if ruts else options  # ruts change the ground while it settles
         self.settled_starts: SettledStarts | None = None  # shared by a batch's plants (`reset`)
         self._resets = 0
         self._build(**mechanics)
+
+    @functools.cached_property
+    def start_inputs(self) -> tuple | None:
+        """What its settled start depends on besides the start pose (`agro_mj.plants.settled_starts.
+        plant_inputs`), found when a batch first asks; None with ruts (they change the ground while
+        it settles) or an option that cannot be keyed."""
+        if self._start_options is None:
+            return None
+        return plant_inputs(type(self), self.vehicle, self.ground_source.heightfield, self.soil_map, self.dt,
+                            self._start_options)
 
     def _build(self, **mechanics) -> None:
         raise NotImplementedError
