@@ -55,7 +55,7 @@ def main() -> None:
 
     from agro_mj import constants as C
     from agro_mj.bench.kernels import contact_loop, mf_forces_loop, slip_state_loop, terrain_queries
-    from agro_mj.physics.contact import SOIL_WONG_REECE, wheel_contact
+    from agro_mj.physics.contact import N_DIAG, N_STATE, SOIL_WONG_REECE, wheel_contact, wheel_row
     from agro_mj.terrain.heightfield import Heightfield, hf_height_normal
     from agro_mj.terrain.soil import get_soil
     from agro_mj.tyre import MagicFormula
@@ -70,6 +70,11 @@ def main() -> None:
                  SOIL_WONG_REECE)
     hf = Heightfield(np.zeros((11, 11)), (0.1, 0.1), (-0.5, -0.5))
     terrain_queries(hf.heights, hf.meta, np.zeros(1), np.zeros(1))
+    # both are inlined into their callers: compile each once on its own to count it
+    row = wheel_row([0.0, 0.0, v.wheel_radius - 0.01], [0.0, 1.0, 0.0], [2.0, 0.05, 0.0], [0.0, 0.0, 1.0])
+    wheel_contact(tyre.packed, get_soil("hard").packed, row, 2.0, 0.1, 0.0, v.wheel_radius, v.wheel_width, 0.0,
+                  tyre.ground_pressure(), 0.0, 1.0, 1e-3, np.zeros(N_STATE), np.zeros(N_DIAG), SOIL_WONG_REECE)
+    hf_height_normal(hf.heights, hf.meta, 0.0, 0.0)
     out = {name: count(fn) for name, fn in (("mf_forces", mf_forces), ("slip_state_step", slip_state_step),
                                             ("wheel_contact", wheel_contact), ("hf_height_normal", hf_height_normal))}
     json.dump(out, sys.stdout, indent=1)

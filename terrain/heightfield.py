@@ -189,7 +189,7 @@ def _locate(f, n):
     return i, f - i, inside
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _cell(H, meta, x, y):
     """The four node heights of the cell holding world (x, y), the position (tx, ty) in it
     and whether (x, y) lies inside the grid along x and y (clamped outside)."""
@@ -198,7 +198,7 @@ def _cell(H, meta, x, y):
     return H[j, i], H[j, i + 1], H[j + 1, i], H[j + 1, i + 1], tx, ty, inx, iny
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def hf_height_normal(H, meta, x, y):
     """Height [m] and unit normal (nx, ny, nz) at world (x, y) on MuJoCo's triangulation of
     the grid ``H[j, i]`` with ``meta = [x0, y0, dx, dy]``. Scalar, allocation-free; clamps

@@ -140,7 +140,7 @@ def _cell(f, n):
     return i, f - i
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def soilmap_params(table, field, meta, mode_int, x, y, out):
     """Write the packed soil at world (x, y) into ``out`` (length N_SOIL_PARAMS).
     Allocation-free; outside the grid the edge values apply; non-finite (x, y) use node [0, 0]."""

@@ -23,19 +23,17 @@ def contact_loop(P, soil, r0, b, p_tyre, n, model):
     the law on soil (`agro_mj.physics.contact.SOIL_MODELS`)."""
     state = np.zeros((4, K.N_STATE))
     diag = np.zeros((4, K.N_DIAG))
-    force = np.zeros(3)
-    torque = np.zeros(3)
-    centre = np.array([0.0, 0.0, r0 - 0.01])
-    axis = np.array([0.0, 1.0, 0.0])
-    vel = np.array([2.0, 0.05, 0.0])
-    normal = np.array([0.0, 0.0, 1.0])
+    row = np.zeros(K.N_WHEEL_ROW)
+    row[K.W_CENTRE + 2] = r0 - 0.01
+    row[K.W_AXIS + 1] = 1.0
+    row[K.W_VC], row[K.W_VC + 1] = 2.0, 0.05
+    row[K.W_NORMAL + 2] = 1.0
     acc = 0.0
     for _ in range(n):
         for k in range(4):
-            K.wheel_contact(P, soil, centre, axis, vel, 2.0 * 1.02 / r0, 0.1, 0.0, normal, r0, b, 0.0, p_tyre, 0.0, 1.0,
-                            1e-3,
-                            state[k], force, torque, diag[k], model)
-            acc += force[2]
+            K.wheel_contact(P, soil, row, 2.0 * 1.02 / r0, 0.1, 0.0, r0, b, 0.0, p_tyre, 0.0, 1.0, 1e-3, state[k],
+                            diag[k], model)
+            acc += row[K.W_FORCE + 2]
     return acc
 
 

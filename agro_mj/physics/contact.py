@@ -59,7 +59,8 @@ from agro_mj.physics.contact_state import (D_ALPHA, D_DEFLECTION, D_DUG, D_FLAT,
                                            D_SINKAGE, D_SLIP, D_THRUST, D_VX, N_DIAG, N_STATE, ST_DELTA, ST_DUG, ST_FX,
                                            ST_FY,
                                            ST_GEOM, ST_JM_X, ST_JM_Y, ST_JR_X, ST_JR_Y, ST_RC, ST_SLIP, ST_U, ST_V,
-                                           ST_ZMAX)
+                                           ST_ZMAX, N_WHEEL_ROW, W_AXIS, W_CENTRE, W_FORCE, W_NORMAL, W_TORQUE,
+                                           W_VC, wheel_row)
 from agro_mj.physics.wong_reece_contact import RC_BUILD_MIN, wong_reece_wrench
 from agro_mj.tyre.kernel import mf_effective_radius, mf_forces, mf_vertical_force, slip_state_step
 from agro_mj.tyre import params as TP
@@ -114,34 +115,37 @@ def _shear_mobilisation(state, vsx, vsy, tread_speed, length, k_shear, dt):
     return abs(janosi_profile_factor_k(2.0 * m - r, 2.0 * (r - m), k_shear))
 
 
-@njit(cache=True)
-def wheel_contact(P, soil, centre, axis, vel, omega, psi_dot, h, normal, r0, b, pressure, p_tyre, z_ground, resist,
-                  dt, state, force, torque, diag, model=SOIL_WONG_REECE):
+@njit(cache=True, inline="always")
+def wheel_contact(P, soil, row, omega, psi_dot, h, r0, b, pressure, p_tyre, z_ground, resist, dt, state, diag,
+                  model=SOIL_WONG_REECE):
     """One wheel's tyre-soil wrench (world frame) about its centre; updates ``state``.
 
-    P: packed MF 6.1 parameters; soil: packed soil; centre, axis (unit spin axis, wheel's
-    left), vel (velocity of the contact centre the slips are taken at) world-frame 3-vectors
-    [m, -, m/s]; omega: spin rate about ``axis`` [rad/s] (forward rolling > 0); psi_dot: yaw
+    P: packed MF 6.1 parameters; soil: packed soil; row: the wheel's row (`agro_mj.physics.contact_state`
+    ``W_*``), of which it reads the centre, the unit spin axis (wheel's left), the velocity of the
+    contact centre the slips are taken at (``W_VC``) and the unit ground normal under the centre,
+    world frame [m, -, m/s, -], and writes the force ``W_FORCE`` [N] and its moment about the centre
+    ``W_TORQUE`` [N m]; omega: spin rate about the axis [rad/s] (forward rolling > 0); psi_dot: yaw
     rate of the wheel plane about the normal [rad/s], the turn-slip input of the tyre
-    (`agro_mj.tyre.kernel.mf_forces`); h, normal: ground height [m] and unit normal under
-    the centre; r0, b: unloaded radius and width [m]; pressure [Pa] (<= 0: the file's);
+    (`agro_mj.tyre.kernel.mf_forces`); h: ground height [m] under the centre; r0, b: unloaded
+    radius and width [m]; pressure [Pa] (<= 0: the file's);
     p_tyre: the tyre's inflation plus carcass pressure [Pa], the most it presses on soil;
     z_ground: permanent rut depth already in the ground here [m]; resist: scale of the rolling
     resistance moment My and the compaction resistance (1 normally, 0 switches them off);
     dt [s]; model: the law on soil, one of `SOIL_MODELS` (hard ground: the Magic Formula).
-    Writes force (3), torque (3) and diag (N_DIAG); returns nothing.
+    Writes the wrench and diag (N_DIAG); returns nothing. Inlined into its caller, it reads and
+    writes the row in place, not through views (each view costs an atomic reference count).
     """
     for i in range(3):
-        force[i] = 0.0
-        torque[i] = 0.0
+        row[W_FORCE + i] = 0.0
+        row[W_TORQUE + i] = 0.0
     for i in range(N_DIAG):
         diag[i] = 0.0
-    nx, ny, nz = normal[0], normal[1], normal[2]
-    ax, ay, az = axis[0], axis[1], axis[2]
+    nx, ny, nz = row[W_NORMAL], row[W_NORMAL + 1], row[W_NORMAL + 2]
+    ax, ay, az = row[W_AXIS], row[W_AXIS + 1], row[W_AXIS + 2]
     na = nx * ax + ny * ay + nz * az
     na = min(1.0, max(-1.0, na))
     gamma = math.asin(na)
-    hc = nz * (centre[2] - h)  # n.(C - G), G = (cx, cy, h) the ground point under the centre
+    hc = nz * (row[W_CENTRE + 2] - h)  # n.(C - G), G = (cx, cy, h) the ground point under the centre
     delta = r0 * math.sqrt(max(1.0 - na * na, 0.0)) - hc
     diag[D_GAMMA] = gamma
     # contact frame: x forward in the ground plane, y left, z = n
@@ -153,8 +157,8 @@ def wheel_contact(P, soil, centre, axis, vel, omega, psi_dot, h, normal, r0, b, 
     fyv /= norm
     fzv /= norm
     lxv, lyv, lzv = ny * fzv - nz * fyv, nz * fxv - nx * fzv, nx * fyv - ny * fxv
-    vcx = vel[0] * fxv + vel[1] * fyv + vel[2] * fzv
-    vcy = vel[0] * lxv + vel[1] * lyv + vel[2] * lzv
+    vcx = row[W_VC] * fxv + row[W_VC + 1] * fyv + row[W_VC + 2] * fzv
+    vcy = row[W_VC] * lxv + row[W_VC + 1] * lyv + row[W_VC + 2] * lzv
     diag[D_VX] = vcx
     if delta <= 0.0:  # wheel in the air: the slip states relax, memory of the ground is lost
         _reset_ground_memory(state, delta)
@@ -170,9 +174,9 @@ def wheel_contact(P, soil, centre, axis, vel, omega, psi_dot, h, normal, r0, b, 
                                                           p_tyre, z_ground, s_max, resist, dt, state, np.empty(N_WR),
                                                           diag)
         # the stresses' resultant through the centre, their moments about it
-        force[0], torque[0] = fx * fxv + fy * lxv + fz * nx, mx * fxv + my * lxv + mz * nx
-        force[1], torque[1] = fx * fyv + fy * lyv + fz * ny, mx * fyv + my * lyv + mz * ny
-        force[2], torque[2] = fx * fzv + fy * lzv + fz * nz, mx * fzv + my * lzv + mz * nz
+        row[W_FORCE], row[W_TORQUE] = fx * fxv + fy * lxv + fz * nx, mx * fxv + my * lxv + mz * nx
+        row[W_FORCE + 1], row[W_TORQUE + 1] = fx * fyv + fy * lyv + fz * ny, mx * fyv + my * lyv + mz * ny
+        row[W_FORCE + 2], row[W_TORQUE + 2] = fx * fzv + fy * lzv + fz * nz, mx * fzv + my * lzv + mz * nz
         state[ST_ZMAX], state[ST_FX], state[ST_FY], state[ST_DELTA] = s_max, fx, fy, delta
         diag[D_FZ], diag[D_FX], diag[D_FY], diag[D_MZ], diag[D_MX], diag[D_MY] = fz, fx, fy, mz, mx, my
         return
@@ -231,15 +235,15 @@ def wheel_contact(P, soil, centre, axis, vel, omega, psi_dot, h, normal, r0, b, 
     Fx = fx * fxv + fy * lxv + fz_damped * nx
     Fy = fx * fyv + fy * lyv + fz_damped * ny
     Fz = fx * fzv + fy * lzv + fz_damped * nz
-    force[0], force[1], force[2] = Fx + rcx * fxv, Fy + rcx * fyv, Fz + rcx * fzv
+    row[W_FORCE], row[W_FORCE + 1], row[W_FORCE + 2] = Fx + rcx * fxv, Fy + rcx * fyv, Fz + rcx * fzv
     # lowest point of the sunk wheel: the centre moved along the in-plane down direction
     dx, dy, dz = -(nx - na * ax), -(ny - na * ay), -(nz - na * az)
     dn = math.sqrt(dx * dx + dy * dy + dz * dz)
     reach = (r0 - rho) / dn if dn > 1e-9 else 0.0
     px, py, pz = dx * reach, dy * reach, dz * reach
-    torque[0] = py * Fz - pz * Fy + mx * fxv + my * lxv + mz * nx
-    torque[1] = pz * Fx - px * Fz + mx * fyv + my * lyv + mz * ny
-    torque[2] = px * Fy - py * Fx + mx * fzv + my * lzv + mz * nz
+    row[W_TORQUE] = py * Fz - pz * Fy + mx * fxv + my * lxv + mz * nx
+    row[W_TORQUE + 1] = pz * Fx - px * Fz + mx * fyv + my * lyv + mz * ny
+    row[W_TORQUE + 2] = px * Fy - py * Fx + mx * fzv + my * lzv + mz * nz
     fx += rcx
     state[ST_U] = u
     state[ST_V] = v

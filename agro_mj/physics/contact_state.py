@@ -1,6 +1,9 @@
-"""The per-wheel layouts of the contact path: its persistent state (``ST_*``) and its
-diagnostics (``D_*``), shared by `agro_mj.physics.contact` (which re-exports them) and
-`agro_mj.physics.wong_reece_contact`."""
+"""The per-wheel layouts of the contact path: its row (``W_*``: what the plant hands a wheel's
+contact and what the contact writes back), its persistent state (``ST_*``) and its diagnostics
+(``D_*``), shared by `agro_mj.physics.contact` (which re-exports them),
+`agro_mj.physics.wheel_ground` and `agro_mj.physics.wong_reece_contact`."""
+
+import numpy as np
 
 # persistent state: the tyre's slip states u, v [m]; the soil's memory (deepest effective sinkage
 # [m]); the last forces [N] and penetration [m]; the soil's shear-displacement profile under the
@@ -20,3 +23,22 @@ N_STATE = 14
 (D_FZ, D_FX, D_FY, D_MZ, D_MX, D_MY, D_KAPPA, D_ALPHA, D_SINKAGE, D_DEFLECTION, D_GAMMA, D_VX, D_RC, D_RE,
  D_SHEAR, D_LENGTH, D_FLAT, D_THRUST, D_RESIST, D_SLIP, D_DUG) = range(21)
 N_DIAG = 21
+
+# per-wheel row, world frame: centre [m], centre velocity [m/s], spin axis (unit), wheel angular
+# velocity [rad/s] (the plant's); ground normal under the centre, contact force [N] and its
+# moment about the centre [N m], velocity of the point the slips are taken at [m/s], yaw rate
+# of the wheel plane about the normal [rad/s] (the kernel's)
+W_CENTRE, W_VEL, W_AXIS, W_RATE, W_NORMAL, W_FORCE, W_TORQUE, W_VC, W_YAW = 0, 3, 6, 9, 12, 15, 18, 21, 24
+N_WHEEL_ROW = 25
+
+
+def wheel_row(centre, axis, contact_velocity, normal) -> np.ndarray:
+    """A wheel's row ``W_*`` (N_WHEEL_ROW,) holding its centre [m], unit spin axis, the velocity
+    of the point its slips are taken at [m/s] and the unit ground normal (world frame): what
+    `agro_mj.physics.contact.wheel_contact` reads; the rest zero."""
+    row = np.zeros(N_WHEEL_ROW)
+    row[W_CENTRE:W_CENTRE + 3] = centre
+    row[W_AXIS:W_AXIS + 3] = axis
+    row[W_VC:W_VC + 3] = contact_velocity
+    row[W_NORMAL:W_NORMAL + 3] = normal
+    return row

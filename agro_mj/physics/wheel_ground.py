@@ -56,6 +56,8 @@ from numba import njit
 
 from agro_mj.physics.contact import (D_DUG, D_FZ, D_SINKAGE, N_DIAG, N_STATE, SOIL_MODELS, SOIL_WONG_REECE, ST_ZMAX,
                                      wheel_contact)
+from agro_mj.physics.contact_state import (N_WHEEL_ROW, W_AXIS, W_CENTRE, W_FORCE, W_NORMAL, W_RATE,  # noqa: F401
+                                           W_TORQUE, W_VC, W_VEL, W_YAW)
 from agro_mj.terrain.heightfield import Heightfield, hf_height_normal
 from agro_mj.terrain.ruts import RutMap, imprint_k, rut_depth_k
 from agro_mj.terrain.soil import N_SOIL_PARAMS, S_RIGID
@@ -73,12 +75,6 @@ N_OPT = 10
 SLIP_CENTRE, SLIP_CONTACT = 0.0, 1.0
 SLIP_POINTS = {"contact": SLIP_CONTACT, "centre": SLIP_CENTRE}
 """Where the tyre's slips are taken, by name (the plants' ``slip_point`` option)."""
-# per-wheel row, world frame: centre [m], centre velocity [m/s], spin axis (unit), wheel angular
-# velocity [rad/s] (the plant's); ground normal under the centre, contact force [N] and its
-# moment about the centre [N m], velocity of the point the slips are taken at [m/s], yaw rate
-# of the wheel plane about the normal [rad/s] (the kernel's)
-W_CENTRE, W_VEL, W_AXIS, W_RATE, W_NORMAL, W_FORCE, W_TORQUE, W_VC, W_YAW = 0, 3, 6, 9, 12, 15, 18, 21, 24
-N_WHEEL_ROW = 25
 
 
 class Ground(NamedTuple):
@@ -168,7 +164,7 @@ def pack_contact(n_wheels: int = 4) -> ContactState:
                         np.zeros((n_wheels, N_SOIL_PARAMS)), np.zeros((n_wheels, max(N_CAPACITY_MEMO, N_WR_MEMO))))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def contact_centre_kinematics(row, h, r0, sinkage, at_contact):
     """Velocity of the slip point (into ``row[W_VC]``) and the wheel plane's yaw rate about
     the normal (into ``row[W_YAW]``, returned) from the row's centre, velocity, axis, angular
@@ -212,39 +208,34 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
     cstate, diag, soil_buf, capacity_memo = contact.state, contact.diag, contact.soil, contact.capacity_memo
     bogged = 0
     for k in range(rows.shape[0]):
-        row = rows[k]
-        centre = row[W_CENTRE:W_CENTRE + 3]
-        normal = row[W_NORMAL:W_NORMAL + 3]
-        force = row[W_FORCE:W_FORCE + 3]
-        torque = row[W_TORQUE:W_TORQUE + 3]
-        h, normal[0], normal[1], normal[2] = hf_height_normal(H, hmeta, centre[0], centre[1])
-        soilmap_params(ground.soil_table, ground.soil_field, ground.soil_meta, ground.soil_mode, centre[0], centre[1],
-                       soil_buf[k])
-        zg = rut_depth_k(rut_grid, hmeta, centre[0], centre[1]) if opt[OPT_RUTS] > 0.0 else 0.0
-        yaw = contact_centre_kinematics(row, h, r0, diag[k, D_SINKAGE], opt[OPT_SLIP_POINT] == SLIP_CONTACT)
-        wheel_contact(P[k], soil_buf[k], centre, row[W_AXIS:W_AXIS + 3], row[W_VC:W_VC + 3], spin[k], yaw, h, normal,
-                      r0, b, opt[OPT_PRESSURE], opt[OPT_TYRE_GROUND_PRESSURE], zg, opt[OPT_RESIST], dt,
-                      cstate[k], force, torque, diag[k], opt[OPT_SOIL_MODEL])
+        # each wheel's views made once, its row read in place (a view costs an atomic reference count)
+        row, soil, state, wheel_diag = rows[k], soil_buf[k], cstate[k], diag[k]
+        x, y = row[W_CENTRE], row[W_CENTRE + 1]
+        h, row[W_NORMAL], row[W_NORMAL + 1], row[W_NORMAL + 2] = hf_height_normal(H, hmeta, x, y)
+        soilmap_params(ground.soil_table, ground.soil_field, ground.soil_meta, ground.soil_mode, x, y, soil)
+        zg = rut_depth_k(rut_grid, hmeta, x, y) if opt[OPT_RUTS] > 0.0 else 0.0
+        yaw = contact_centre_kinematics(row, h, r0, wheel_diag[D_SINKAGE], opt[OPT_SLIP_POINT] == SLIP_CONTACT)
+        wheel_contact(P[k], soil, row, spin[k], yaw, h, r0, b, opt[OPT_PRESSURE], opt[OPT_TYRE_GROUND_PRESSURE], zg,
+                      opt[OPT_RESIST], dt, state, wheel_diag, opt[OPT_SOIL_MODEL])
         for i in range(3):
-            if not (math.isfinite(force[i]) and math.isfinite(torque[i])):
+            if not (math.isfinite(row[W_FORCE + i]) and math.isfinite(row[W_TORQUE + i])):
                 return k, bogged
         if commit:
-            z = diag[k, D_SINKAGE]
+            z = wheel_diag[D_SINKAGE]
             if z > r0:
                 bogged |= 1 << k
-            elif soil_buf[k, S_RIGID] < 0.5 and diag[k, D_FZ] > 0.0:
+            elif soil[S_RIGID] < 0.5 and wheel_diag[D_FZ] > 0.0:
                 if opt[OPT_SOIL_MODEL] == SOIL_WONG_REECE:
-                    capacity = wr_capacity_k(soil_buf[k], r0, b, zg, cstate[k, ST_ZMAX],
+                    capacity = wr_capacity_k(soil, r0, b, zg, state[ST_ZMAX],
                                              opt[OPT_TYRE_GROUND_PRESSURE], capacity_memo[k])
                 else:
-                    capacity = tyre_soil_capacity_k(soil_buf[k], r0, b, zg, cstate[k, ST_ZMAX],
+                    capacity = tyre_soil_capacity_k(soil, r0, b, zg, state[ST_ZMAX],
                                                     opt[OPT_TYRE_GROUND_PRESSURE], capacity_memo[k])
-                if capacity < opt[OPT_LOAD0 + k] * normal[2]:
+                if capacity < opt[OPT_LOAD0 + k] * row[W_NORMAL + 2]:
                     bogged |= 1 << k
-            z -= diag[k, D_DUG]  # the compacted part: the soil dug out stays the contact's (Wong-Reece)
+            z -= wheel_diag[D_DUG]  # the compacted part: the soil dug out stays the contact's (Wong-Reece)
             if opt[OPT_RUTS] > 0.0 and z > 0.0:
                 # the patch: the wheel's width by its leading-arc length, along its heading
-                axis = row[W_AXIS:W_AXIS + 3]
-                heading = math.atan2(-axis[0], axis[1])
-                imprint_k(H, rut_grid, hmeta, soil_buf[k], centre[0], centre[1], heading, z, b, math.sqrt(2.0 * r0 * z))
+                heading = math.atan2(-row[W_AXIS], row[W_AXIS + 1])
+                imprint_k(H, rut_grid, hmeta, soil, x, y, heading, z, b, math.sqrt(2.0 * r0 * z))
     return -1, bogged

@@ -26,12 +26,12 @@ def roll(tyre, soil, p_tyre, model, kappa=0.1, v=1.0, steps=3000):
     s = get_soil(soil)
     st = contact.static_sinkage(tyre.packed, s.packed, 245.0, R0, B, p_tyre=p_tyre, model=model)
     centre = np.array([0.0, 0.0, R0 - st.sinkage - st.deflection])
-    state, f, m, diag = np.zeros(contact.N_STATE), np.zeros(3), np.zeros(3), np.zeros(contact.N_DIAG)
+    state, diag = np.zeros(contact.N_STATE), np.zeros(contact.N_DIAG)
+    row = contact.wheel_row(centre, [0.0, 1.0, 0.0], [v, 0.0, 0.0], [0.0, 0.0, 1.0])
     omega = v * (1.0 + kappa) / R0
     for _ in range(steps):
-        contact.wheel_contact(tyre.packed, s.packed, centre, np.array([0.0, 1.0, 0.0]), np.array([v, 0.0, 0.0]),
-                              omega, 0.0, 0.0, np.array([0.0, 0.0, 1.0]), R0, B, 0.0, p_tyre, 0.0, 1.0, 1e-3, state,
-                              f, m, diag, model)
+        contact.wheel_contact(tyre.packed, s.packed, row, omega, 0.0, 0.0, R0, B, 0.0, p_tyre, 0.0, 1.0, 1e-3, state,
+                              diag, model)
     return diag, omega
 
 

@@ -277,14 +277,11 @@ def test_sand_traction_below_hard_ground(robot):
         z, rho, _ = contact.static_sinkage(tyre.packed, soil, 250.0, r0, b)
         state = np.zeros(contact.N_STATE)
         diag = np.zeros(contact.N_DIAG)
-        f, m = np.zeros(3), np.zeros(3)
-        centre = np.array([0.0, 0.0, r0 - z - rho])
         vx = 1.0
+        row = contact.wheel_row([0.0, 0.0, r0 - z - rho], [0.0, 1.0, 0.0], [vx, 0.0, 0.0], [0.0, 0.0, 1.0])
         for _ in range(3000):  # let the relaxation states settle
-            contact.wheel_contact(tyre.packed, soil, centre, np.array([0.0, 1.0, 0.0]), np.array([vx, 0.0, 0.0]),
-                                  1.2 * vx / r0, 0.0, 0.0, np.array([0.0, 0.0, 1.0]), r0, b, 0.0, 260e3, 0.0, 0.0,
-                                  1e-3,
-                                  state, f, m, diag)
+            contact.wheel_contact(tyre.packed, soil, row, 1.2 * vx / r0, 0.0, 0.0, r0, b, 0.0, 260e3, 0.0, 0.0, 1e-3,
+                                  state, diag)
         return diag[contact.D_FX], diag[contact.D_FZ]
 
     fx_sand, fz_sand = drive_force("dry_sand")
@@ -363,15 +360,15 @@ def test_wheel_on_ground_kernel_reads_the_ground_under_each_wheel(robot):
     for k in range(4):
         h, nx, ny, nz = hf_height_normal(heights0, hf.meta, x[k], 0.0)
         soil = soils.soil_at(x[k], 0.0)
-        force, torque, diag = np.empty(3), np.empty(3), np.empty(contact.N_DIAG)
+        diag = np.empty(contact.N_DIAG)
         # no wheel rates: the contact centre moves with the wheel centre, the wheel plane does not yaw
         np.testing.assert_array_equal(rows[k, W_VC:W_VC + 3], rows[k, W_VEL:W_VEL + 3])
         assert rows[k, W_YAW] == 0.0
-        contact.wheel_contact(tyre.packed, soil, rows[k, W_CENTRE:W_CENTRE + 3].copy(),
-                              rows[k, W_AXIS:W_AXIS + 3].copy(), rows[k, W_VEL:W_VEL + 3].copy(), spin[k], 0.0, h,
-                              np.array([nx, ny, nz]), r0, b, 0.0, math.inf, 0.0, 1.0, 1e-3, state_hand[k], force,
-                              torque, diag)
-        np.testing.assert_allclose(rows[k, W_FORCE:W_FORCE + 3], force, rtol=1e-12, atol=1e-12)
+        row = contact.wheel_row(rows[k, W_CENTRE:W_CENTRE + 3], rows[k, W_AXIS:W_AXIS + 3],
+                                rows[k, W_VEL:W_VEL + 3], [nx, ny, nz])
+        contact.wheel_contact(tyre.packed, soil, row, spin[k], 0.0, h, r0, b, 0.0, math.inf, 0.0, 1.0, 1e-3,
+                              state_hand[k], diag)
+        np.testing.assert_allclose(rows[k, W_FORCE:W_FORCE + 3], row[W_FORCE:W_FORCE + 3], rtol=1e-12, atol=1e-12)
     assert wheels_on_ground(ground, tyres, contact_state, rows, spin, 1e-3, True) == (-1, 0)
     dug = hf.heights < heights0  # committed: the sand keeps a rut, the hard ground none
     assert dug.any() and ruts.depth.max() > 0.0

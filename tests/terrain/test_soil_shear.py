@@ -109,16 +109,18 @@ def test_parked_wheel_holds_with_full_compaction_reaction_at_any_small_speed():
     z, _, _ = contact.static_sinkage(tyre.packed, soil, 245.0, R0, B, model=UNIFORM)
     centre, axis, n = np.array([0.0, 0.0, R0 - z]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
     state = np.zeros(contact.N_STATE)
-    f, m, diag = np.zeros(3), np.zeros(3), np.zeros(contact.N_DIAG)
+    diag = np.zeros(contact.N_DIAG)
+    row = contact.wheel_row(centre, axis, [1.0, 0.0, 0.0], n)
     for _ in range(200):  # rolling forward at 1 m/s: Rc mobilised
-        contact.wheel_contact(tyre.packed, soil, centre, axis, np.array([1.0, 0, 0]), 1.0 / R0, 0.0, 0.0, n, R0, B, 0.0,
-                              260e3, 0.0, 1.0, 1e-3, state, f, m, diag, UNIFORM)
+        contact.wheel_contact(tyre.packed, soil, row, 1.0 / R0, 0.0, 0.0, R0, B, 0.0, 260e3, 0.0, 1.0, 1e-3, state,
+                              diag, UNIFORM)
     assert state[contact.ST_RC] == pytest.approx(1.0)
     rc = []
     for speed in (0.0, 1e-9):
         s = state.copy()
-        contact.wheel_contact(tyre.packed, soil, centre, axis, np.array([speed, 0, 0]), speed / R0, 0.0, 0.0, n, R0, B,
-                              0.0, 260e3, 0.0, 1.0, 1e-3, s, f, m, diag, UNIFORM)
+        row = contact.wheel_row(centre, axis, [speed, 0.0, 0.0], n)
+        contact.wheel_contact(tyre.packed, soil, row, speed / R0, 0.0, 0.0, R0, B, 0.0, 260e3, 0.0, 1.0, 1e-3, s, diag,
+                              UNIFORM)
         rc.append(diag[contact.D_RC] * s[contact.ST_RC])
     assert rc[0] > 10.0 and rc[1] == pytest.approx(rc[0], rel=1e-6)
 
@@ -209,12 +211,13 @@ def test_contact_bounds_the_force_with_wongs_shear(kappa, vy):
     z = contact.static_sinkage(tyre.packed, soil.packed, 245.0, R0, B, model=UNIFORM).sinkage
     centre, axis, n = np.array([0.0, 0.0, R0 - z]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
     state = np.zeros(contact.N_STATE)
-    f, m, diag = np.zeros(3), np.zeros(3), np.zeros(contact.N_DIAG)
+    diag = np.zeros(contact.N_DIAG)
     v = 2.0
     omega = v * (1.0 + kappa) / R0
+    row = contact.wheel_row(centre, axis, [v, vy, 0.0], n)
     for _ in range(3000):
-        contact.wheel_contact(tyre.packed, soil.packed, centre, axis, np.array([v, vy, 0.0]), omega, 0.0, 0.0, n, R0, B,
-                              0.0, 260e3, 0.0, 1.0, 1e-3, state, f, m, diag, UNIFORM)
+        contact.wheel_contact(tyre.packed, soil.packed, row, omega, 0.0, 0.0, R0, B, 0.0, 260e3, 0.0, 1.0, 1e-3, state,
+                              diag, UNIFORM)
     assert diag[contact.D_FLAT] == 0.0 and diag[contact.D_DEFLECTION] == 0.0  # rigid mode at 260 kPa
     zc = diag[contact.D_SINKAGE]
     length = math.sqrt(2 * R0 * zc - zc * zc)
