@@ -54,6 +54,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from agro_mj.physics.borrowed import borrowed
 from agro_mj.physics.contact import (D_DUG, D_FZ, D_SINKAGE, N_DIAG, N_STATE, SOIL_MODELS, SOIL_WONG_REECE, ST_ZMAX,
                                      wheel_contact)
 from agro_mj.physics.contact_state import (N_WHEEL_ROW, W_AXIS, W_CENTRE, W_FORCE, W_NORMAL, W_RATE,  # noqa: F401
@@ -203,16 +204,21 @@ def wheels_on_ground(ground, tyres, contact, rows, spin, dt, commit):
 
     Returns (bad, bogged): the index of the first wheel whose wrench is not finite (-1: none;
     the wheels after it are not evaluated) and the bit mask of the bogged wheels."""
-    H, hmeta, rut_grid = ground.heights, ground.meta, ground.ruts
-    P, r0, b, opt = tyres.params, tyres.radius, tyres.width, tyres.opt
-    cstate, diag, soil_buf, capacity_memo = contact.state, contact.diag, contact.soil, contact.capacity_memo
+    # the caller keeps every array alive: borrowed, its views count no references (agro_mj.physics.borrowed)
+    H, hmeta, rut_grid = borrowed(ground.heights), borrowed(ground.meta), borrowed(ground.ruts)
+    soil_table, soil_field = borrowed(ground.soil_table), borrowed(ground.soil_field)
+    soil_meta = borrowed(ground.soil_meta)
+    P, r0, b, opt = borrowed(tyres.params), tyres.radius, tyres.width, borrowed(tyres.opt)
+    cstate, diag = borrowed(contact.state), borrowed(contact.diag)
+    soil_buf, capacity_memo = borrowed(contact.soil), borrowed(contact.capacity_memo)
+    rows, spin = borrowed(rows), borrowed(spin)
     bogged = 0
     for k in range(rows.shape[0]):
         # each wheel's views made once, its row read in place (a view costs an atomic reference count)
         row, soil, state, wheel_diag = rows[k], soil_buf[k], cstate[k], diag[k]
         x, y = row[W_CENTRE], row[W_CENTRE + 1]
         h, row[W_NORMAL], row[W_NORMAL + 1], row[W_NORMAL + 2] = hf_height_normal(H, hmeta, x, y)
-        soilmap_params(ground.soil_table, ground.soil_field, ground.soil_meta, ground.soil_mode, x, y, soil)
+        soilmap_params(soil_table, soil_field, soil_meta, ground.soil_mode, x, y, soil)
         zg = rut_depth_k(rut_grid, hmeta, x, y) if opt[OPT_RUTS] > 0.0 else 0.0
         yaw = contact_centre_kinematics(row, h, r0, wheel_diag[D_SINKAGE], opt[OPT_SLIP_POINT] == SLIP_CONTACT)
         wheel_contact(P[k], soil, row, spin[k], yaw, h, r0, b, opt[OPT_PRESSURE], opt[OPT_TYRE_GROUND_PRESSURE], zg,
