@@ -36,14 +36,16 @@ def _finite(name: str, value) -> np.ndarray:
 
 
 def _broadcast(**arrays):
-    """Validated float64 inputs broadcast to one shape, flattened: (shape, [1-D arrays])."""
+    """Validated float64 inputs broadcast to one shape, flattened: (shape, [1-D arrays]), each
+    read-only (`agro_mj.tyre.kernel.arrays.read_only`: one compiled specialisation of the array
+    kernels whichever inputs were scalars)."""
     checked = {k: _finite(k, v) for k, v in arrays.items()}
     try:
         shape = np.broadcast_shapes(*(a.shape for a in checked.values()))
     except ValueError:
         shapes = ", ".join(f"{k}{a.shape}" for k, a in checked.items())
         raise ValueError(f"inputs do not broadcast: {shapes}") from None
-    flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).ravel() for a in checked.values()]
+    flat = [kernel.read_only(np.ascontiguousarray(np.broadcast_to(a, shape)).ravel()) for a in checked.values()]
     return shape, flat
 
 
@@ -206,14 +208,14 @@ class MagicFormula:
             fz=fz, kappa=kappa, alpha=alpha, gamma=gamma, vx=vx, pressure=_pressure_arg(pressure),
             psi_dot=psi_dot, omega=omega)
         out = np.empty((5, fz_.size))
-        kernel.mf_forces_array(self.packed, fz_, k_, a_, g_, v_, p_, r_, w_, out)
+        kernel.mf_forces_array(kernel.read_only(self.packed), fz_, k_, a_, g_, v_, p_, r_, w_, out)
         return TyreForces(*(_shaped(out[i], shape) for i in range(5)))
 
     def _vertical(self, deflection, omega, fx, fy, gamma, pressure):
         shape, flat = _broadcast(deflection=deflection, omega=omega, fx=fx, fy=fy, gamma=gamma,
                                  pressure=_pressure_arg(pressure))
         out = np.empty((2, flat[0].size))
-        kernel.vertical_array(self.packed, *flat, out)
+        kernel.vertical_array(kernel.read_only(self.packed), *flat, out)
         return shape, out
 
     def vertical_force(self, deflection, omega=0.0, fx=0.0, fy=0.0, gamma=0.0, pressure=None):
@@ -230,7 +232,7 @@ class MagicFormula:
     def _load(self, fz, omega, gamma, pressure):
         shape, flat = _broadcast(fz=fz, omega=omega, gamma=gamma, pressure=_pressure_arg(pressure))
         out = np.empty((5, flat[0].size))
-        kernel.load_array(self.packed, *flat, out)
+        kernel.load_array(kernel.read_only(self.packed), *flat, out)
         return shape, out
 
     def effective_radius(self, fz, omega=0.0, pressure=None):
@@ -324,5 +326,5 @@ class TransientSlip:
             raise ValueError(f"inputs must be scalars or {self.n} values, got shape {shape}")
         kappa = np.empty(self.n)
         alpha = np.empty(self.n)
-        kernel.slip_state_step_array(self.mf.packed, self.u, self.v, *flat[:6], dt, kappa, alpha)
+        kernel.slip_state_step_array(kernel.read_only(self.mf.packed), self.u, self.v, *flat[:6], dt, kappa, alpha)
         return kappa, alpha

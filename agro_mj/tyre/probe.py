@@ -70,16 +70,17 @@ def probe_grid(P: np.ndarray) -> tuple[np.ndarray, ...]:
 
 def outputs(P: np.ndarray, grid) -> np.ndarray:
     """Every kernel output over ``grid`` (`probe_grid`), (len(OUTPUTS), n)."""
-    fz, kappa, alpha, gamma, vx, pressure, psi_dot = grid
+    fz, kappa, alpha, gamma, vx, pressure, psi_dot = (kernel.read_only(a) for a in grid)
     n = fz.size
     out = np.empty((len(OUTPUTS), n))
     r0 = P[tp.I_UNLOADED_RADIUS]
-    omega = np.ascontiguousarray(vx / r0)
-    kernel.mf_forces_array(P, fz, kappa, alpha, gamma, vx, pressure, psi_dot, np.ascontiguousarray(omega * (1 + kappa)),
-                           out[0:5])
-    deflection = np.ascontiguousarray(np.abs(kappa) * 0.2 * r0)
-    fx = np.ascontiguousarray(out[0] if np.isfinite(out[0]).all() else np.zeros(n))
-    fy = np.ascontiguousarray(out[1] if np.isfinite(out[1]).all() else np.zeros(n))
+    P = kernel.read_only(P)  # the kernels' inputs read-only, as the Python API passes them: one specialisation
+    omega = kernel.read_only(np.ascontiguousarray(vx / r0))
+    kernel.mf_forces_array(P, fz, kappa, alpha, gamma, vx, pressure, psi_dot,
+                           kernel.read_only(np.ascontiguousarray(omega * (1 + kappa))), out[0:5])
+    deflection = kernel.read_only(np.ascontiguousarray(np.abs(kappa) * 0.2 * r0))
+    fx = kernel.read_only(np.ascontiguousarray(out[0] if np.isfinite(out[0]).all() else np.zeros(n)))
+    fy = kernel.read_only(np.ascontiguousarray(out[1] if np.isfinite(out[1]).all() else np.zeros(n)))
     kernel.vertical_array(P, deflection, omega, fx, fy, gamma, pressure, out[5:7])
     kernel.load_array(P, fz, omega, gamma, pressure, out[7:12])
     return out

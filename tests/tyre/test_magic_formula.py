@@ -340,3 +340,21 @@ def test_scaled_robot_tyres(mf, sample_tir, robot, fnomin, tmp_path):
     assert again.read_text() == path.read_text()
     committed, fresh = read_tir(path), read_tir(again)
     assert committed.sections == fresh.sections
+
+
+def test_each_array_loop_is_compiled_once_whichever_inputs_are_scalars(mf, sample_tir):
+    """numba compiles a loop per argument type, writable or not included: scalars and arrays in
+    any mix, a tyre with a writable packed array and the load-time probe all reach one
+    specialisation of each loop (13 of ``mf_forces_array`` in a run of this suite before)."""
+    import dataclasses
+
+    a = np.linspace(0.01, 0.1, 4)
+    writable = dataclasses.replace(mf, packed=np.array(mf.packed))
+    for tyre in (mf, writable):
+        for fz, kappa, alpha in ((3000.0, 0.05, 0.01), (3000.0 + a, 0.05, 0.01), (3000.0, a, -a), (3000.0 + a, a, a)):
+            tyre.steady_state(fz, kappa, alpha)
+            tyre.vertical_force(a[0] if np.ndim(fz) == 0 else a)
+            tyre.effective_radius(fz)
+    MagicFormula.from_tir(sample_tir)  # the probe
+    for loop in (kernel.mf_forces_array, kernel.vertical_array, kernel.load_array):
+        assert len(loop.signatures) == 1, loop.signatures

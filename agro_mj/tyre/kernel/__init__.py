@@ -21,7 +21,7 @@ defined in: after editing a kernel that others call, clear the caches (``*.nbi``
 See docs/tyre.md for where this departs from the book and from MFeval.
 """
 
-from agro_mj.tyre.kernel.arrays import load_array, mf_forces_array, slip_state_step_array, vertical_array
+from agro_mj.tyre.kernel.arrays import load_array, mf_forces_array, read_only, slip_state_step_array, vertical_array
 from agro_mj.tyre.kernel.forces import mf_forces
 from agro_mj.tyre.kernel.relaxation import mf_relaxation_lengths, mf_slip_stiffnesses, slip_state_step
 from agro_mj.tyre.kernel.turn_slip import spin_slips
@@ -36,6 +36,7 @@ __all__ = [
     "mf_slip_stiffnesses",
     "mf_vertical_force",
     "mf_vertical_stiffness",
+    "read_only",
     "slip_state_step",
     "slip_state_step_array",
     "spin_slips",

@@ -1,9 +1,24 @@
-"""Loops of the scalar kernels over 1-D arrays, for the Python API (agro_mj.tyre.magic_formula)."""
+"""Loops of the scalar kernels over 1-D arrays, for the Python API (agro_mj.tyre.magic_formula).
+
+numba compiles a kernel once per argument type, and an array's type includes whether it is
+writable: the callers pass the packed parameters and the inputs read-only (`read_only`), the
+outputs writable, so that each loop has one compiled specialisation whatever the inputs' origin
+(a broadcast scalar, a caller's array, a probe's grid).
+"""
+
+import numpy as np
 
 from agro_mj.tyre.kernel.common import jit
 from agro_mj.tyre.kernel.forces import mf_forces
 from agro_mj.tyre.kernel.relaxation import mf_relaxation_lengths, mf_slip_stiffnesses, slip_state_step
 from agro_mj.tyre.kernel.vertical import mf_effective_radius, mf_vertical_force, mf_vertical_stiffness
+
+
+def read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (the array loops' inputs, module docstring)."""
+    view = a.view()
+    view.flags.writeable = False
+    return view
 
 
 @jit
