@@ -29,13 +29,23 @@ class HfieldSync(NamedTuple):
     """The hfield's elevation scale [m]."""
 
 
+def no_sync(xpos: np.ndarray, wheel_body: np.ndarray) -> HfieldSync:
+    """The bundle of a plant with no ruts to copy (no heightfield, or ruts off): no heights,
+    so `sync_hfield_block` writes nothing. Its fields have the types of a real one, so the
+    compiled run loop has one specialisation per plant whether the ruts are synced or not."""
+    return HfieldSync(xpos, wheel_body, np.zeros((0, 0)), np.zeros(4), np.zeros((0, 0), np.float32), 0.0, 1.0)
+
+
 @njit(cache=True)
 def sync_hfield_block(sync, margin):
     """Write the heights within ``margin`` [m] of the wheel centres into the model's hfield
     (``sync``: `HfieldSync`), normalised as `agro_mj.terrain.mujoco_hfield.write_hfield_data`
     does ((h - z_low) / z_top clipped to [0, 1]). Returns False, writing nothing, when a height
-    leaves the model's elevation range by more than 1 µm."""
+    leaves the model's elevation range by more than 1 µm; True, writing nothing, without
+    heights (`no_sync`)."""
     xpos, wheel_body, heights, hmeta, data = sync.xpos, sync.wheel_body, sync.heights, sync.hmeta, sync.data
+    if heights.size == 0:
+        return True
     z_low, z_top = sync.z_low, sync.z_top
     x0, y0, dx, dy = hmeta[0], hmeta[1], hmeta[2], hmeta[3]
     ny, nx = heights.shape

@@ -38,8 +38,8 @@ class LoopArgs(NamedTuple):
     warnings: np.ndarray
     """MuJoCo's warning counts after a row's steps (zeros for a plant without MuJoCo)."""
     sync: HfieldSync | None
-    """The rut sync's bundle (`agro_mj.plants.hfield_sync.HfieldSync`), or None when there is
-    no MuJoCo heightfield to keep up with the ruts."""
+    """The rut sync's bundle (`agro_mj.plants.hfield_sync.HfieldSync`; `no_sync`'s when no
+    ruts are copied into a MuJoCo heightfield), or None for a plant without MuJoCo."""
 
 
 def plant_observe(kernel) -> None:
@@ -55,7 +55,8 @@ def plant_advance(n, kernel) -> int:
 
 def ground_synced(sync, margin) -> bool:
     """The ruts copied into MuJoCo's heightfield within ``margin`` [m] of the wheels (True),
-    or False when they left its elevation range; True without a heightfield (``sync`` None).
+    or False when they left its elevation range; True without a heightfield (``sync`` None,
+    or `agro_mj.plants.hfield_sync.no_sync`'s).
     Compiled code only."""
     raise TypeError("ground_synced is compiled: call it from numba-compiled code")
 

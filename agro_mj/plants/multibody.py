@@ -27,7 +27,7 @@ import numpy as np
 from agro_mj import constants as C
 from agro_mj.plants.base import TyreSoilPlant
 from agro_mj.plants.camber_hinges import camber_hinges, place_camber
-from agro_mj.plants.hfield_sync import HfieldSync, sync_hfield_block
+from agro_mj.plants.hfield_sync import HfieldSync, no_sync, sync_hfield_block
 from agro_mj.plants.initial_pose import InitialPose
 from agro_mj.plants.layout import BAD_MUJOCO, PS_CODE, PS_STEP, state_columns
 from agro_mj.plants.libmujoco import disable_flags, mujoco_timer_off
@@ -75,6 +75,7 @@ class MultibodyPlant(TyreSoilPlant):
         self._warning_fault = ""
         self.warnings = self._warnings.counts  # MuJoCo's warning counts (a view of MjData)
         self._hfield = None
+        self._no_sync = no_sync(d.xpos, self.wheel_body)  # the loop's bundle while no ruts are copied
         if self.hfield_id >= 0:
             # what the rut sync reads (`HfieldSync`)
             hid = self.hfield_id
@@ -181,7 +182,7 @@ class MultibodyPlant(TyreSoilPlant):
         kernel = MultibodyKernel(self.dt, self._mj, self._ids, self.ground, self.tyres, self.contact, self.actuators,
                                  self.environment, self.status, self.wheel_rows, self.spin, self._camber,
                                  self.sensor_tap.arrays(), observe)
-        sync = self._hfield if self.ruts is not None and self.hfield_id >= 0 else None
+        sync = self._hfield if self.ruts is not None and self.hfield_id >= 0 else self._no_sync
         return LoopArgs(kernel, self.cmd, self._row, d.qpos, d.qvel, self.status, self.warnings, sync)
 
     def observe(self) -> np.ndarray:

@@ -264,3 +264,20 @@ def test_every_compiled_plant_hands_the_loop_one_named_shape(model, options):
     assert (args.sync is not None) == (model == "multibody")  # ruts on: the multibody ground follows them
     with pytest.raises(TypeError, match="compiled"):
         plant_advance(1, args.kernel)
+
+
+def test_a_multibody_plant_hands_the_loop_one_type_whether_its_ruts_are_synced_or_not():
+    """numba compiles the loop (and a batch's) once per argument type: ruts on soft soil (the
+    heightfield follows them), ruts off, hard flat ground (no heightfield) give one type; only
+    the first has heights to copy."""
+    from numba import typeof
+
+    types, heights = [], []
+    for scenario, options in (("straight", {"ruts": True}), ("straight", {"ruts": False}), ("dlc", {})):
+        run = describe(scenario, model="multibody", duration=0.1, **options)
+        plant = make_plant("multibody", run.vehicle, run.terrain, run.soil_map, run.dt, **run.plant_kwargs())
+        args = plant.loop_args()
+        types.append(typeof(args))
+        heights.append(args.sync.heights.size)
+    assert types[0] == types[1] == types[2]
+    assert heights[0] > 0 and heights[1] == heights[2] == 0
