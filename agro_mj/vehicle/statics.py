@@ -25,6 +25,7 @@ ground, continued linearly below zero load only to locate the root.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -264,7 +265,64 @@ def _tip(vehicle, axis: str, sign: float, law, rigid: float) -> tuple[float, Sta
 
 def tip_over(vehicle) -> TipOver:
     """The vehicle's static tip-over angles with its springs' and tyres' compliance
-    (module docstring), and its rigid ones (`Vehicle.rigid_tip_over_angles`)."""
+    (module docstring), and its rigid ones (`Vehicle.rigid_tip_over_angles`). Found once per
+    process for robots equal in everything it reads (`statics_key`): the candidates of a
+    ``fit vehicle``, each a new robot with other tyre coefficients, share it."""
+    key = statics_key(vehicle)
+    found = _TIP_OVERS.pop(key, None)
+    if found is None:
+        found = _tip_over(vehicle)
+    _TIP_OVERS[key] = found  # the most recent last
+    while len(_TIP_OVERS) > _TIP_OVERS_KEPT:
+        _TIP_OVERS.pop(next(iter(_TIP_OVERS)))
+    return found
+
+
+_TIP_OVERS: dict = {}
+_TIP_OVERS_KEPT = 32
+
+
+def statics_key(vehicle) -> tuple:
+    """Everything the statics read of ``vehicle``, exactly (floats by their bits): every field
+    but its name, its file paths and its inertias (a static balance has none: a ``fit vehicle``
+    of Izz changes only them), and of its tyre file the vertical law's parameters
+    (`agro_mj.tyre.kernel.vertical.VERTICAL_FORCE_INPUTS`) and the vertical stiffness."""
+    import dataclasses
+
+    from agro_mj.tyre import MagicFormula
+    from agro_mj.tyre import params as tp
+    from agro_mj.tyre.kernel.vertical import VERTICAL_FORCE_INPUTS
+
+    skip = {"name", "mjcf_path", "scene_path", "toml_path", "tyre_path", "inertia", "chassis_inertia",
+            "wheel_spin_inertia"}
+    fields = tuple((f.name, _exact(getattr(vehicle, f.name))) for f in dataclasses.fields(vehicle)
+                   if f.name not in skip)
+    tyre = MagicFormula.shared(vehicle.tyre_path)
+    law = tyre.packed[[getattr(tp, "I_" + n) for n in VERTICAL_FORCE_INPUTS]]
+    return fields, _exact(law), _exact(float(tyre.vertical_stiffness))
+
+
+def _exact(value):
+    """A hashable, exact image of a parameter value (arrays and floats by their bytes)."""
+    import dataclasses
+
+    if dataclasses.is_dataclass(value):
+        fields = dataclasses.fields(value)
+        return type(value).__qualname__, tuple((f.name, _exact(getattr(value, f.name))) for f in fields)
+    if isinstance(value, np.ndarray):
+        return value.dtype.str, value.shape, value.tobytes()
+    if isinstance(value, float):
+        return float.hex(value)
+    if isinstance(value, (list, tuple)):
+        return tuple(_exact(v) for v in value)
+    if isinstance(value, Mapping):
+        return tuple(sorted((str(k), _exact(v)) for k, v in value.items()))
+    if value is None or isinstance(value, (str, int, bool)):
+        return value
+    return object()  # not known to compare exactly: a key no other robot shares
+
+
+def _tip_over(vehicle) -> TipOver:
     law = _tyre_law(vehicle)
     rigid_roll, rigid_pitch = vehicle.rigid_tip_over_angles
     found = {}

@@ -342,6 +342,31 @@ def test_scaled_robot_tyres(mf, sample_tir, robot, fnomin, tmp_path):
     assert committed.sections == fresh.sections
 
 
+def test_the_vertical_law_reads_only_its_listed_parameters(mf):
+    """`VERTICAL_FORCE_INPUTS` (what `agro_mj.vehicle.statics` keys a robot's tip-over on):
+    changing any other packed parameter leaves Fz and dFz/d(deflection) unchanged, bit for bit,
+    over deflections, spins, horizontal forces, cambers and pressures."""
+    from agro_mj.tyre import params as tp
+    from agro_mj.tyre.kernel.vertical import VERTICAL_FORCE_INPUTS
+
+    listed = {getattr(tp, "I_" + n) for n in VERTICAL_FORCE_INPUTS}
+    points = [(d, w, fx, fy, g, p) for d in (0.005, 0.02) for w in (0.0, 30.0) for fx in (0.0, 900.0)
+              for fy in (0.0, -700.0) for g in (0.0, 0.05) for p in (0.0, 1.5e5)]
+
+    def law(P):
+        return [(kernel.mf_vertical_force(P, *x), kernel.mf_vertical_stiffness(P, *x)) for x in points]
+
+    ref = law(mf.packed)
+    changed = set()
+    for i in range(mf.packed.size):
+        P = mf.packed.copy()
+        P[i] = 1.37 * P[i] + 0.11
+        if law(P) != ref:
+            changed.add(i)
+    assert changed <= listed, [tp.NAMES[i] for i in changed - listed]
+    assert {tp.I_FNOMIN, tp.I_DRV_QFZ1, tp.I_Q_FZ2, tp.I_Q_FCX} <= changed  # the check sees a change
+
+
 def test_each_array_loop_is_compiled_once_whichever_inputs_are_scalars(mf, sample_tir):
     """numba compiles a loop per argument type, writable or not included: scalars and arrays in
     any mix, a tyre with a writable packed array and the load-time probe all reach one

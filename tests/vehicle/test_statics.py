@@ -57,3 +57,18 @@ def test_tip_over_is_the_compliant_closed_form_below_the_rigid_one(robot):
     assert v.tip_over_angle == min(v.tip_over_angles)
     roll_at_tip, _ = v.tip_over_attitude
     assert slope_roll < roll_at_tip  # the chassis rolls beyond the slope before it tips
+
+
+def test_robots_equal_in_what_the_statics_read_share_one_tip_over(robot, tmp_path):
+    """A ``fit vehicle`` candidate (another LKY, QSY1: not read by the vertical law; another yaw
+    inertia) shares the base's tip-over, which equals its own solve bit for bit; another vertical
+    coefficient (Q_FZ2) makes another key."""
+    from agro_mj.fit.vehicle_files import write_vehicle
+
+    base = robot[0]
+    lateral = load(write_vehicle(base, tmp_path / "lky", name="lky", tyre_values={"LKY": 0.8, "QSY1": 0.05}))
+    stiffer = load(write_vehicle(base, tmp_path / "qfz2", name="qfz2", tyre_values={"Q_FZ2": 20.0}))
+    assert S.statics_key(lateral) == S.statics_key(base) != S.statics_key(stiffer)
+    assert S.tip_over(lateral) == S._tip_over(lateral) == base.tip_over  # frozen dataclass: equal floats
+    heavy = load(write_vehicle(base, tmp_path / "izz", name="izz", izz=1.3 * base.inertia[2, 2]))
+    assert S.statics_key(heavy) == S.statics_key(base) and S._tip_over(heavy) == base.tip_over

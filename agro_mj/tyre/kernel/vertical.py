@@ -9,6 +9,12 @@ from agro_mj.tyre.params import check_layout
 _LAYOUT_ID = 162908533  # params.LAYOUT_ID this file was written for (see params.check_layout)
 check_layout(_LAYOUT_ID, __file__)
 
+VERTICAL_FORCE_INPUTS = ("UNLOADED_RADIUS", "DRV_INV_LONGVL", "Q_RE0", "Q_V1", "Q_FCX", "Q_FCY", "DRV_INV_FNOMIN",
+                         "Q_V2", "PFZ1", "INFLPRES", "PRESMIN", "PRESMAX", "NOMPRES", "DRV_INV_NOMPRES", "FNOMIN",
+                         "DRV_INV_R0", "DRV_QFZ1", "Q_FZ3", "Q_FZ2")
+"""The packed parameters (``I_*`` names) `mf_vertical_force` and `mf_vertical_stiffness` read:
+two tyres equal in these give the same vertical law (a test perturbs every other one)."""
+
 
 @jit
 def _vertical_terms(P, deflection, omega, fx, fy, pressure):
