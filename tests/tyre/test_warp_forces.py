@@ -62,7 +62,7 @@ def test_inputs_broadcast_and_bad_parameters_are_refused(sample_tir):
     kappa = np.linspace(-0.2, 0.2, 5)
     got = mf_forces_warp(P, 4000.0, kappa, 0.05, 0.0, 10.0, 0.0, 0.0, 25.0)
     np.testing.assert_array_equal(got, [mf_forces(P, 4000.0, k, 0.05, 0.0, 10.0, 0.0, 0.0, 25.0) for k in kappa])
-    with pytest.raises(ValueError, match=r"P: shape \(3,\), expected \(%d,\)" % tp.N_PARAMS):
+    with pytest.raises(ValueError, match=rf"P: shape \(3,\), expected \({tp.N_PARAMS},\)"):
         mf_forces_warp(P[:3], 4000.0, 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match=r"do not broadcast.*kappa \(5,\).*alpha \(3,\)"):
         mf_forces_warp(P, 4000.0, kappa, np.zeros(3), 0.0, 10.0, 0.0, 0.0, 0.0)
