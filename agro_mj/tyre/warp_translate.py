@@ -4,15 +4,16 @@ implementation of each law (`translate`).
 The translator covers the subset the scalar tyre kernels are written in: float arithmetic,
 comparisons, ``if``/``else`` statements and expressions, tuple returns and unpacking, calls
 of other numba kernels, ``math`` functions, ``abs``/``min``/``max`` and ``P[I_NAME]`` reads
-of the packed parameter array. Warp's literals are float32 (``wp.float64(0.1)`` too: the
+of the packed parameter array. Warp's literals are float32 (in ``wp.float64(0.1)`` too: the
 literal is rounded to float32 first) and it refuses mixed precision, so every number and
-module float constant becomes a float64 Warp constant ``_K<n> = wp.constant(wp.float64(x))``
-of the source's header, and the int index constants ``I_*`` int literals; ``math.f`` becomes ``wp.f``,
-n-ary ``min``/``max`` nested ``wp.min``/``wp.max``, ``a = b = x`` one assignment each and
-``f(...)[k]`` (which Warp cannot index) a temporary, ``a if c else b`` ``wp.where(c, a, b)``
-(both sides evaluated: the kernels are pure). A kernel's argument ``P`` is a
-``wp.array(dtype=wp.float64)``, every other argument a ``wp.float64``. Anything else is
-refused with a `WarpTranslationError` naming the construct, the function and the line.
+module float constant becomes a float64 Warp constant of the source's header,
+``_K<n> = wp.constant(wp.float64(x))``, and the int index constants ``I_*`` int literals.
+``math.f`` becomes ``wp.f``; n-ary ``min``/``max`` nested ``wp.min``/``wp.max``;
+``a = b = x`` one assignment each; ``f(...)[k]``, which Warp cannot index, a temporary;
+``a if c else b`` ``wp.where(c, a, b)`` (both sides evaluated: the kernels are pure). A
+kernel's argument ``P`` is a ``wp.array(dtype=wp.float64)``, every other argument a
+``wp.float64``. Anything else is refused with a `WarpTranslationError` naming the construct,
+the function, the file and the line.
 """
 
 import ast
@@ -99,15 +100,13 @@ class _Function(ast.NodeTransformer):
             for s in split:
                 if isinstance(s, ast.If):
                     s.test = self.visit(s.test)
-                    out.extend(self.pending)
-                    self.pending = []
-                    s.body, s.orelse = self.statements(s.body), self.statements(s.orelse)
-                    out.append(s)
                 else:
-                    new = self.visit(s)
-                    out.extend(self.pending)
-                    self.pending = []
-                    out.append(new)
+                    s = self.visit(s)
+                out.extend(self.pending)  # the temporaries of this statement (or of the if's test) first
+                self.pending = []
+                if isinstance(s, ast.If):
+                    s.body, s.orelse = self.statements(s.body), self.statements(s.orelse)
+                out.append(s)
         return out
 
     def visit_Constant(self, node):
