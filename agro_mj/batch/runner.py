@@ -12,7 +12,9 @@ of its call and frees its thread. The other runs (a Python driver, an ODE integr
 one after another in this process. Every run's rows go through the same stages as
 `agro_mj.simulate`, so its `Result` is the same to the last bit. Runs whose plants would
 settle alike before t = 0 (same plant, ground and start, e.g. a sweep over speeds) settle
-once: the others restore that state (`agro_mj.plants.settled_starts`), the same bits.
+once: the others restore that state (`agro_mj.plants.settled_starts`), the same bits; the
+starts are kept for the process (`SETTLED_STARTS`), so a sweep's later chunks on a worker
+restore them too.
 """
 
 from __future__ import annotations
@@ -37,6 +39,10 @@ LAUNCH = threading.Lock()
 """Held for every batched call: numba's fork-safe workqueue layer (`agro_mj.batch`) aborts the
 process when two Python threads launch parallel kernels at once, so calls from threads (an
 executor's, a learner's) take turns, each with all its numba threads."""
+
+SETTLED_STARTS = SettledStarts()
+"""The settled starts of this process's batched runs (the latest 64; `agro_mj.simulate` alone
+always settles its own plant)."""
 
 RUN_ONLY_KEYS = ("driver",)
 """Keys of a run's ``simulate`` keyword dict that are not part of its description."""
@@ -70,8 +76,7 @@ def simulate_many(runs: Sequence, threads: int | None = None, raise_errors: bool
         raise InputError("runs", runs, "not a sequence of runs",
                          "a list of RunDescription objects or of simulate() keyword dicts")
     jobs = [_described(j, run) for j, run in enumerate(runs)]
-    starts = SettledStarts()  # runs that differ only after t = 0 settle once
-    steppers = [RunStepper(run, driver, starts=starts) for run, driver in jobs]
+    steppers = [RunStepper(run, driver, starts=SETTLED_STARTS) for run, driver in jobs]  # runs alike settle once
     batched = [s for s in steppers if s.bundle is not None]  # a built-in driver on compiled kernels
     alone = [s for s in steppers if s not in batched]
     advance_together(batched, threads)

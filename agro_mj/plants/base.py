@@ -127,7 +127,7 @@ class TyreSoilPlant:
         self.terrain = terrain
         self.soil_map = soil_map
         self.dt = float(dt)
-        self.tyre = MagicFormula.shared(vehicle.tyre_path)
+        self.tyre = self.tyre_source = MagicFormula.shared(vehicle.tyre_path)  # the file's, as read
         if turn_slip is not None:
             if not isinstance(turn_slip, (bool, np.bool_)):
                 raise ValueError(f"turn_slip = {turn_slip!r}: must be True, False or None (the tyre file's)")
@@ -175,7 +175,11 @@ class TyreSoilPlant:
         if self._start_options is None:
             return None
         return plant_inputs(type(self), self.vehicle, self.ground_source.heightfield, self.soil_map, self.dt,
-                            self._start_options)
+                            self._sources(), self._start_options)
+
+    def _sources(self) -> tuple:
+        """The shared objects the plant was built from (`agro_mj.plants.settled_starts.plant_inputs`)."""
+        return (self.tyre_source,)
 
     def _build(self, **mechanics) -> None:
         raise NotImplementedError

@@ -19,6 +19,7 @@ MuJoCo's step plus the compiled tyre-soil kernel, with no Python in between.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import mujoco
@@ -32,7 +33,7 @@ from agro_mj.plants.initial_pose import InitialPose
 from agro_mj.plants.layout import BAD_MUJOCO, PS_CODE, PS_STEP, state_columns
 from agro_mj.plants.libmujoco import disable_flags, mujoco_timer_off
 from agro_mj.plants.loop_contract import LoopArgs
-from agro_mj.plants.mujoco_model import physics_model
+from agro_mj.plants.mujoco_model import shared_model
 from agro_mj.plants.mujoco_warnings import WarningWatch
 from agro_mj.plants.multibody_loop import (MujocoArrays, MultibodyKernel, MultibodyObserve, advance_multibody,
                                            multibody_ids, observe_multibody)
@@ -58,7 +59,8 @@ class MultibodyPlant(TyreSoilPlant):
     mechanics_options = ("camber",)
 
     def _build(self, camber: bool = True) -> None:
-        self.model = physics_model(self.vehicle, self.ground_source, rut_reserve=0.3 if self.ruts is not None else 0.0)
+        self.model_source = shared_model(self.vehicle, self.ground_source, 0.3 if self.ruts is not None else 0.0)
+        self.model = copy.copy(self.model_source)  # this plant's to change (`physics_model`)
         self.model.opt.timestep = self.dt
         self.data = mujoco.MjData(self.model)
         m, d = self.model, self.data
@@ -118,6 +120,9 @@ class MultibodyPlant(TyreSoilPlant):
 
     def _restart_clock(self) -> None:
         self.data.time = 0.0
+
+    def _sources(self) -> tuple:
+        return (*super()._sources(), self.model_source)
 
     def _mechanics_state(self) -> tuple:
         """All of MjData (`mujoco.mj_copyData`), the camber hinges' equality data the loop

@@ -10,14 +10,18 @@ restores that copy instead of settling again, bit for bit what its own settle wo
 The key holds everything the settled state depends on: the plant's class and physics step,
 the vehicle and the heightfield (by identity, the convention of the compiled-model cache
 `agro_mj.plants.mujoco_model`: a heightfield is taken as unchanged once a plant was built on
-it), the soil map by value, every constructor option, and the start (x, y, yaw). A plant
-with ruts (its ground changes while it settles) or edited after construction (the run's
-``plant_edit``) has no key and always settles itself.
+it), the tyre and the compiled model it was built from (by identity: both caches read an
+edited file afresh, so an edit is another key), the soil map by value, every constructor
+option, and the start (x, y, yaw). A plant with ruts (its ground changes while it settles) or
+edited after construction (the run's ``plant_edit``) has no key and always settles itself.
+`SettledStarts` keeps the latest ``capacity`` starts (`agro_mj.batch.simulate_many` keeps one
+for the process, so the chunks of a sweep on one worker settle once).
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections import OrderedDict
 
 import numpy as np
 
@@ -63,12 +67,15 @@ def frozen(value):
     return value
 
 
-def plant_inputs(plant_class, vehicle, heightfield, soil_map, dt: float, options: dict) -> tuple | None:
+def plant_inputs(plant_class, vehicle, heightfield, soil_map, dt: float, sources: tuple,
+                 options: dict) -> tuple | None:
     """The construction part of a plant's `start_key`: class, vehicle, heightfield, soil map,
-    physics step [s] and the constructor options (``options``: name -> value); None when an
-    option cannot be part of a key (then the plant always settles itself)."""
+    physics step [s], the shared objects it was built from (``sources``: its tyre, its compiled
+    model; by identity) and the constructor options (``options``: name -> value, last); None
+    when an option cannot be part of a key (then the plant always settles itself)."""
     try:
-        return plant_class, Same(vehicle), Same(heightfield), soil_map_key(soil_map), frozen(float(dt)), frozen(options)
+        return (plant_class, Same(vehicle), Same(heightfield), soil_map_key(soil_map), frozen(float(dt)),
+                tuple(Same(s) for s in sources), frozen(options))
     except TypeError:
         return None
 
@@ -79,11 +86,12 @@ def start_key(inputs: tuple, x: float, y: float, yaw: float) -> tuple:
 
 
 class SettledStarts:
-    """The settled starts of one batch of runs, by `start_key`; ``hits`` and ``misses`` count
-    the look-ups (a test's and a profile's view)."""
+    """Settled starts by `start_key`, the latest ``capacity`` of them (the oldest used is dropped
+    first); ``hits`` and ``misses`` count the look-ups (a test's and a profile's view)."""
 
-    def __init__(self):
-        self._states: dict = {}
+    def __init__(self, capacity: int = 64):
+        self._states: OrderedDict = OrderedDict()
+        self.capacity = capacity
         self.hits = self.misses = 0
 
     def get(self, key):
@@ -93,11 +101,15 @@ class SettledStarts:
             self.misses += 1
         else:
             self.hits += 1
+            self._states.move_to_end(key)
         return state
 
     def put(self, key, state) -> None:
         """Keep ``state`` (the plant's own copy: `TyreSoilPlant` never hands out its arrays) under ``key``."""
         self._states[key] = state
+        self._states.move_to_end(key)
+        while len(self._states) > self.capacity:
+            self._states.popitem(last=False)
 
     def __len__(self) -> int:
         return len(self._states)

@@ -6,6 +6,7 @@ MjData, and so must the steps that follow; a plant that differs in anything its 
 depends on must miss the shared starts and settle itself.
 """
 
+import copy
 import dataclasses
 import inspect
 
@@ -128,3 +129,30 @@ def test_the_key_holds_every_constructor_option():
     kind, items = new_plant(plant_options={"camber": False}).start_inputs[-1]
     assert kind == "dict"
     assert {k for k, _ in items} == options | {"camber"}  # the multibody plant's own option given too
+
+
+def test_another_tyre_or_compiled_model_object_misses(monkeypatch):
+    """An edited .tir or MJCF is read afresh by its cache (another object): its plants must not
+    restore a start settled on the old one."""
+    from agro_mj.plants import multibody
+    from agro_mj.tyre import MagicFormula
+
+    starts = SettledStarts()
+    new_plant(starts).reset(*START)
+    real = MagicFormula.shared
+    monkeypatch.setattr(MagicFormula, "shared", lambda path: MagicFormula.from_tir(path))  # a fresh read
+    new_plant(starts).reset(*START)
+    monkeypatch.setattr(MagicFormula, "shared", real)
+    real_model = multibody.shared_model
+    monkeypatch.setattr(multibody, "shared_model", lambda *a: copy.copy(real_model(*a)))  # a fresh compile
+    new_plant(starts).reset(*START)
+    assert (starts.misses, starts.hits) == (3, 0)
+
+
+def test_the_oldest_start_is_dropped_beyond_the_capacity():
+    starts = SettledStarts(capacity=2)
+    for x in (0.0, 0.1, 0.2):
+        new_plant(starts).reset(x, 0.0, 0.0)
+    new_plant(starts).reset(0.2, 0.0, 0.0)
+    new_plant(starts).reset(0.0, 0.0, 0.0)  # dropped: settles again
+    assert (starts.misses, starts.hits, len(starts)) == (4, 1, 2)
