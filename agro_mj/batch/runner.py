@@ -14,7 +14,8 @@ one after another in this process. Every run's rows go through the same stages a
 settle alike before t = 0 (same plant, ground and start, e.g. a sweep over speeds) settle
 once: the others restore that state (`agro_mj.plants.settled_starts`), the same bits; the
 starts are kept for the process (`SETTLED_STARTS`), so a sweep's later chunks on a worker
-restore them too.
+restore them too. The plants are kept too (`PLANTS`, `agro_mj.batch.plant_pool`): a run gets
+an idle plant of its kind back in its freshly built state instead of building one.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numba
 import numpy as np
 
 from agro_mj.batch.kernels import Robot, quietly, robot_list, rows_batch
+from agro_mj.batch.plant_pool import PlantPool
 from agro_mj.checks import InputError, number
 from agro_mj.plants.libmujoco import mujoco_timer_off
 from agro_mj.plants.settled_starts import SettledStarts
@@ -43,6 +45,9 @@ executor's, a learner's) take turns, each with all its numba threads."""
 SETTLED_STARTS = SettledStarts()
 """The settled starts of this process's batched runs (the latest 64; `agro_mj.simulate` alone
 always settles its own plant)."""
+
+PLANTS = PlantPool()
+"""The built plants of this process's batched runs, idle between runs (the latest 64)."""
 
 RUN_ONLY_KEYS = ("driver",)
 """Keys of a run's ``simulate`` keyword dict that are not part of its description."""
@@ -76,7 +81,8 @@ def simulate_many(runs: Sequence, threads: int | None = None, raise_errors: bool
         raise InputError("runs", runs, "not a sequence of runs",
                          "a list of RunDescription objects or of simulate() keyword dicts")
     jobs = [_described(j, run) for j, run in enumerate(runs)]
-    steppers = [RunStepper(run, driver, starts=SETTLED_STARTS) for run, driver in jobs]  # runs alike settle once
+    # runs alike settle once, on plants built once
+    steppers = [RunStepper(run, driver, starts=SETTLED_STARTS, plant=PLANTS.take(run)) for run, driver in jobs]
     batched = [s for s in steppers if s.bundle is not None]  # a built-in driver on compiled kernels
     alone = [s for s in steppers if s not in batched]
     advance_together(batched, threads)
@@ -90,6 +96,7 @@ def simulate_many(runs: Sequence, threads: int | None = None, raise_errors: bool
     for s in steppers:
         try:
             results.append(checked(s))
+            PLANTS.give_back(s.plant)  # a plant that faulted is not reused
         except SimulationError as exc:
             results.append(exc.result)
             first_error = first_error or exc

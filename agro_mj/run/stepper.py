@@ -35,12 +35,16 @@ class RunStepper:
     """The stages of one described run (module docstring): build the plant and the buffers,
     then for each pass `start_pass`, rows until `pass_open` is False (`step_rows` alone, or a
     batch's outcome through `take_rows`), `end_pass`; finally `result`. ``starts``: the settled
-    starts the runs of a batch share (`agro_mj.plants.settled_starts`)."""
+    starts the runs of a batch share (`agro_mj.plants.settled_starts`); ``plant``: the run's
+    plant in its freshly built state (`agro_mj.batch.plant_pool`; None: built here)."""
 
-    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None):
+    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None,
+                 plant=None):
         self.run = run
         v = run.vehicle
-        self.plant = plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        if plant is None:
+            plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        self.plant = plant
         if run.plant_edit is None:  # ``starts``: settled starts shared with other runs (an edited plant settles alone)
             plant.settled_starts = starts
         start_tap(plant, run)
