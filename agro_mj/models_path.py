@@ -8,6 +8,7 @@ editable install of another checkout would otherwise map ``agro_mj.models`` else
 """
 
 import os
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -16,7 +17,12 @@ MODELS_ENV = "AGRO_MJ_MODELS"
 
 def models_dir() -> Path:
     """The folder holding one sub-folder per robot (``<robot>.xml``, ``scene.xml``, ``vehicle.toml``)."""
-    override = os.environ.get(MODELS_ENV)
+    return _models_dir(os.environ.get(MODELS_ENV))
+
+
+@lru_cache(maxsize=8)
+def _models_dir(override: str | None) -> Path:
+    """`models_dir` for the value of ``AGRO_MJ_MODELS`` (found once per process and value)."""
     if override:
         return Path(override).expanduser().resolve()
     root = Path(__file__).resolve().parent.parent

@@ -22,8 +22,10 @@ is the option or argument that gave the path.
 from __future__ import annotations
 
 import errno
+import hashlib
 import os
 import stat
+import time
 from pathlib import Path
 
 MAX_TEXT_BYTES = 64 * 2**20
@@ -103,6 +105,32 @@ def read_bytes(path, name: str, max_bytes: int | None = MAX_TEXT_BYTES) -> bytes
     """The bytes of the regular file ``path`` (`open_input`)."""
     with open_input(path, name, max_bytes) as f:
         return f.read()
+
+
+SETTLED_NS = 2 * 10**9
+"""A file whose last change [ns] is younger than this is read again each time (`content_digest`):
+two edits within the file system clock's resolution can leave the same size and times."""
+_DIGESTS: dict[str, tuple[tuple, str]] = {}
+_now_ns = time.time_ns
+
+
+def content_digest(path, name: str, max_bytes: int | None = MAX_TEXT_BYTES) -> str:
+    """SHA-1 (hex) of the bytes of the regular file ``path`` (`read_bytes`' checks), read again
+    only when its status changed since the last read (device, inode, size, modification and
+    change times in ns) or its last change is under `SETTLED_NS` old, so an edited file is
+    always read afresh and an unchanged one is not read at every look."""
+    st = os.stat(input_file(path, name, max_bytes))
+    version = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
+    text = os.fspath(path)
+    known = _DIGESTS.get(text)
+    if known is not None and known[0] == version:
+        return known[1]
+    digest = hashlib.sha1(read_bytes(path, name, max_bytes)).hexdigest()
+    if _now_ns() - max(st.st_mtime_ns, st.st_ctime_ns) > SETTLED_NS:
+        if len(_DIGESTS) >= 1024:  # a long-lived process keeps only recent files
+            _DIGESTS.clear()
+        _DIGESTS[text] = (version, digest)
+    return digest
 
 
 def read_text(path, name: str, max_bytes: int | None = MAX_TEXT_BYTES, bom: bool = False) -> str:

@@ -9,7 +9,6 @@ Inputs broadcast against each other (NumPy rules); outputs have the broadcast sh
 """
 
 import dataclasses
-import hashlib
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -17,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from agro_mj.terrain.input_files import InputFileError, read_bytes
+from agro_mj.terrain.input_files import InputFileError, content_digest
 
 from . import kernel
 from .kernel.forces import OMEGA_LIMIT
@@ -99,12 +98,13 @@ class MagicFormula:
     @classmethod
     def shared(cls, path) -> "MagicFormula":
         """`from_tir`, read once per process and file content (the plants and run descriptions
-        of a sweep share it): treat it as read-only (its ``packed`` array above all)."""
+        of a sweep share it; the content by `agro_mj.terrain.input_files.content_digest`, so an
+        edited file is read afresh): treat it as read-only (its ``packed`` array above all)."""
         try:
-            data = read_bytes(path, "tyre")
+            digest = content_digest(path, "tyre")
         except InputFileError as exc:
             raise TirError(Path(exc.value), None, None, f"cannot read: {exc}") from exc
-        return _shared_tyre(str(Path(path).resolve()), hashlib.sha1(data).hexdigest())
+        return _shared_tyre(str(Path(path).resolve()), digest)
 
     def _p(self, name: str) -> float:
         return float(self.packed[getattr(tp, "I_" + name)])

@@ -55,13 +55,16 @@ def load(name: str = C.DEFAULT_VEHICLE) -> Vehicle:
 
 
 def folder_version(folder: Path, suffixes: tuple[str, ...]) -> str:
-    """A digest of the files in ``folder`` ending in one of ``suffixes`` (names and contents):
-    what a cached vehicle or model is keyed by, so an edited file is read afresh."""
+    """A digest of the files in ``folder`` ending in one of ``suffixes`` (names and contents,
+    `agro_mj.terrain.input_files.content_digest`): what a cached vehicle or model is keyed by,
+    so an edited file is read afresh."""
+    from agro_mj.terrain.input_files import content_digest
+
     h = hashlib.sha1()
     for p in sorted(Path(folder).iterdir()):
         if p.suffix in suffixes and p.is_file():
             h.update(p.name.encode())
-            h.update(p.read_bytes())
+            h.update(content_digest(p, "vehicle", None).encode())
     return h.hexdigest()
 
 
