@@ -30,7 +30,7 @@ def mj_arrays(obj) -> dict:
             continue
         try:
             value = getattr(obj, name)
-        except Exception:  # noqa: BLE001 (an attribute MuJoCo does not expose here)
+        except Exception:  # an attribute MuJoCo does not expose here
             continue
         if isinstance(value, np.ndarray):
             out[name] = value
@@ -91,7 +91,7 @@ def test_a_reused_plant_equals_a_newly_built_one_in_every_attribute_and_array():
     assert reused is plant and (pool.built, pool.reused) == (1, 1)
     qpos_address = reused.data.qpos.ctypes.data
     assert "start_inputs" in vars(reused)  # its settled-start key, kept: the same inputs give the same key
-    new.start_inputs
+    assert new.start_inputs == reused.start_inputs  # computed for the new plant too
     for p in (reused, new):  # the compiled loop's pointers: each plant's own model and MjData
         assert p._mj[:2] == (p.model._address, p.data._address)
     assert differences(reused, new) == ["plant['_mj'][0]", "plant['_mj'][1]"]
