@@ -68,10 +68,14 @@ def write_parquet(df: pd.DataFrame, path: str | Path, columns: Mapping[str, tupl
     """Write ``df`` to ``path`` (Parquet) with each field's ``unit`` and ``description`` from
     ``columns`` (a column missing from it is refused: every column has a unit) and the file
     metadata of `agro_mj.run.provenance`: ``kind``, ``description`` (what made the numbers),
-    the package versions, the values' digest and, for a run, ``result``."""
+    the package versions, the values' digest and, for a run, ``result``. Float columns are
+    stored plainly, the others dictionary-encoded: a time series' floats seldom repeat, and
+    trying a dictionary on each costs about half the write (and makes the file larger)."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
-    pq.write_table(arrow_table(df, columns, kind=kind, description=description, result=result), path)
+    table = arrow_table(df, columns, kind=kind, description=description, result=result)
+    pq.write_table(table, path, use_dictionary=[f.name for f in table.schema if not pa.types.is_floating(f.type)])
     return Path(path)
 
 
