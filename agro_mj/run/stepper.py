@@ -29,6 +29,9 @@ from agro_mj.tyre.params import I_INFLPRES
 
 HUGE = 1e10
 """|signal| above which a state is huge (MuJoCo's own bound, mjMAXVAL)."""
+TABLE_COLUMNS = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
+"""The result table's columns, the log's first ones (the last two, whole numbers, as ints)."""
+FLOAT_COLUMNS = pd.Index(TABLE_COLUMNS[:-2])
 
 
 class RunStepper:
@@ -168,14 +171,15 @@ class RunStepper:
         """The run's `Result` (after its last pass; ``error`` says why a fault stopped it)."""
         self.bar.close()
         run, plant, i, error = self.run, self.plant, self.i, self.error
-        names = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
+        names = TABLE_COLUMNS
         rows = self.log[:i]
         bad_row = first_bad_row(rows, run)
         if bad_row is not None and error is None:
             i, error = bad_row
             rows = self.log[:i]
-        ints = ("mode", "pass_index")  # whole numbers in the log: int columns
-        table = pd.DataFrame({c: rows[:, j].astype(int) if c in ints else rows[:, j] for j, c in enumerate(names)})
+        table = pd.DataFrame(rows[:, :-2], columns=FLOAT_COLUMNS, copy=True)  # the floats as one block
+        for j, c in enumerate(TABLE_COLUMNS[-2:], len(FLOAT_COLUMNS)):  # whole numbers in the log: int columns
+            table[c] = rows[:, j].astype(int)
         result = Result(
             scenario=run.scenario, model=run.model, vehicle=run.vehicle.name, table=table, qpos=self.poses[:i],
             qvel=self.rates[:i],

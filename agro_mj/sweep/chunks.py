@@ -88,7 +88,8 @@ def run_chunk(task: dict) -> list[dict]:
         place = places.get(member["run_id"])
         row["series"] = f"runs/{name}" if place is not None else None
         row["wall_s"] = round(wall, 4)
-        write_row(runs_dir, row, events, run=run.to_json() if run is not None else None,
+        description = result.meta["run"] if result is not None else None  # run.to_json(), made once
+        write_row(runs_dir, row, events, run=description,
                   series={**check, **place, **grounds[member["run_id"]]} if place is not None else None)
         rows.append(row)
     return rows
