@@ -32,7 +32,7 @@ from agro_mj.run.terrain_files import file_inputs
 from agro_mj.sweep.chunks import RunNotFound, load_run, load_run_ground
 from agro_mj.sweep.dask_connect import DASK_TIMEOUT, connect_dask
 from agro_mj.sweep.executors import execute
-from agro_mj.sweep.files import load_finished, value_kind, write_row, write_spec, write_summary
+from agro_mj.sweep.files import CHECKED_ROWS, load_finished, value_kind, write_row, write_spec, write_summary
 from agro_mj.sweep.grid import (MAX_RUNS, GridError, check_size, expand, grid_size, iter_runs, parse_grid, parse_value,
                                 run_id)
 from agro_mj.sweep.metrics import METRICS, MIN_DISTANCE, V_MOVING, run_metrics
@@ -153,6 +153,11 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
 
     count = grid_size(grid)
     tally = {"skipped": 0, "failed": 0}
+    checked: dict = {}  # rows checked as their runs finish, for the summary (while the workers run on)
+
+    def keep(rid: str, row) -> None:
+        if rid in checked or len(checked) < CHECKED_ROWS:
+            checked[rid] = row
     bar = tqdm(total=count, desc=f"sweep {scenario}", unit="run", disable=not progress, dynamic_ncols=True)
 
     def runs():
@@ -160,6 +165,7 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
             rid = run["run_id"]
             row = load_finished(runs_dir, rid)
             if row is not None and (row.get("success") or not retry_failed):
+                keep(rid, row)
                 tally["skipped"] += 1
                 tally["failed"] += not row.get("success")
                 bar.update(1)
@@ -179,6 +185,7 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
         for row in execute(tasks(), connection, workers, executor):
             if not (runs_dir / f"{row['run_id']}.json").exists():  # a worker without access to out/
                 write_row(runs_dir, row)
+            keep(row["run_id"], load_finished(runs_dir, row["run_id"]))
             tally["failed"] += not row.get("success")
             bar.update(1)
             if tally["failed"]:
@@ -186,6 +193,6 @@ def sweep(scenario: str, grid: dict | list | str, out, model: str = "multibody",
     finally:
         bar.close()
     kinds = {k: value_kind(v) for k, v in grid.items()} | {k: value_kind([v]) for k, v in fixed.items()}
-    df = write_summary(out, iter_runs(grid, scenario, **fixed, **target), kinds, spec)
+    df = write_summary(out, iter_runs(grid, scenario, **fixed, **target), kinds, spec, checked)
     df.attrs.update(runs=count, skipped=tally["skipped"], ran=count - tally["skipped"])
     return df

@@ -138,6 +138,9 @@ def write_spec(out: Path, scenario: str, grid: dict, fixed: dict, distance) -> d
 
 SUMMARY_CHUNK = 2000
 """Rows read and written at a time when the summary is rebuilt (memory stays bounded)."""
+CHECKED_ROWS = 20000
+"""At most this many rows a sweep keeps, checked as its runs finish, for its summary (the
+rest are read when it is rebuilt: memory stays bounded)."""
 _ARROW = {"bool": pa.bool_(), "int": pa.int64(), "float": pa.float64(), "str": pa.string()}
 
 
@@ -164,10 +167,13 @@ def _column(values: list, kind: str) -> pa.Array:
     return pa.array(values, type=_ARROW[kind])
 
 
-def write_summary(out, runs, kinds: dict[str, str] | None = None, spec: dict | None = None) -> pd.DataFrame:
+def write_summary(out, runs, kinds: dict[str, str] | None = None, spec: dict | None = None,
+                  checked: dict | None = None) -> pd.DataFrame:
     """Rebuild ``summary.parquet`` / ``summary.csv`` from the runs' json rows, in the order of
     ``runs`` (an iterable of `iter_runs`' dicts, consumed once), `SUMMARY_CHUNK` rows at a time;
-    runs without a row yet are left out. ``kinds`` types the input columns (`value_kind` of
+    runs without a row yet are left out. ``checked``: run id -> its row as `load_finished`
+    gave it earlier in this process (None: none), e.g. as each run finished while the others
+    ran; the other runs' rows are read now. ``kinds`` types the input columns (`value_kind` of
     each key's grid values; otherwise taken from the first chunk); each Parquet field has its
     unit and meaning (`agro_mj.run.units.summary_column`), the file the sweep's ``spec`` (as in
     ``sweep.json``), the package versions and the digest (`agro_mj.run.provenance`). Both
@@ -175,7 +181,9 @@ def write_summary(out, runs, kinds: dict[str, str] | None = None, spec: dict | N
     out = Path(out)
     paths = (out / "summary.parquet", out / "summary.csv")
     temps = [temp_path(p) for p in paths]
-    rows = (r for r in (load_finished(out / "runs", run["run_id"]) for run in runs) if r is not None)
+    checked = checked or {}
+    rows = (r for r in (checked[rid] if rid in checked else load_finished(out / "runs", rid)
+                        for rid in (run["run_id"] for run in runs)) if r is not None)
     columns: list[str] | None = None
     types: dict[str, str] = {}
     chunks, schema = [], None
