@@ -31,7 +31,7 @@ HUGE = 1e10
 """|signal| above which a state is huge (MuJoCo's own bound, mjMAXVAL)."""
 TABLE_COLUMNS = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
 """The result table's columns, the log's first ones (the last two, whole numbers, as ints)."""
-FLOAT_COLUMNS = pd.Index(TABLE_COLUMNS[:-2])
+FLOAT_COLUMNS, INT_COLUMNS = pd.Index(TABLE_COLUMNS[:-2]), pd.Index(TABLE_COLUMNS[-2:])
 
 
 class RunStepper:
@@ -177,9 +177,8 @@ class RunStepper:
         if bad_row is not None and error is None:
             i, error = bad_row
             rows = self.log[:i]
-        table = pd.DataFrame(rows[:, :-2], columns=FLOAT_COLUMNS, copy=True)  # the floats as one block
-        for j, c in enumerate(TABLE_COLUMNS[-2:], len(FLOAT_COLUMNS)):  # whole numbers in the log: int columns
-            table[c] = rows[:, j].astype(int)
+        table = pd.concat([pd.DataFrame(rows[:, :-2], columns=FLOAT_COLUMNS, copy=True),  # the floats as one block
+                           pd.DataFrame(rows[:, -2:].astype(int), columns=INT_COLUMNS)], axis=1)  # whole numbers
         result = Result(
             scenario=run.scenario, model=run.model, vehicle=run.vehicle.name, table=table, qpos=self.poses[:i],
             qvel=self.rates[:i],
