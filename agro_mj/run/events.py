@@ -91,7 +91,7 @@ class Rows:
 
     def __init__(self, data, names=None):
         if names is None:  # a DataFrame
-            names, data = list(data.columns), data.to_numpy(float)
+            names, data = data.columns.tolist(), data.to_numpy(float)  # (tolist: pandas' str columns iterate slowly)
         self.data = data
         self.index = {n: i for i, n in enumerate(names)}
 

@@ -52,7 +52,7 @@ def state_names(result: Result) -> tuple[list[tuple], list[tuple]]:
 def result_frame(result: Result) -> tuple[pd.DataFrame, dict[str, tuple[str, str]]]:
     """The table as saved (result columns, then qpos and qvel) and column -> (unit, description)."""
     qpos_cols, qvel_cols = state_names(result)
-    columns = {c: describe_column(c) or UNDESCRIBED for c in result.table.columns}
+    columns = {c: describe_column(c) or UNDESCRIBED for c in result.table.columns.tolist()}
     parts = [result.table.reset_index(drop=True)]
     for cols, values in ((qpos_cols, result.qpos), (qvel_cols, result.qvel)):
         if cols:

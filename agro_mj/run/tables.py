@@ -44,7 +44,7 @@ def check_suffix(path: str | Path) -> Path:
 def table_digest(df: pd.DataFrame) -> str:
     """sha256 hex digest of ``df``'s column names and values (`DIGEST_METHOD`); a table read
     back from its Parquet or CSV file has the same digest."""
-    h = hashlib.sha256(",".join(map(str, df.columns)).encode())
+    h = hashlib.sha256(",".join(map(str, df.columns.tolist())).encode())
     if all(isinstance(t, np.dtype) and (np.issubdtype(t, np.number) or np.issubdtype(t, np.bool_)) for t in df.dtypes):
         h.update(df.to_numpy(dtype="<f8").tobytes(order="F"))  # a run's table: the columns' float64, in one pass
         return h.hexdigest()
@@ -97,10 +97,11 @@ def arrow_table(df: pd.DataFrame, columns: Mapping[str, tuple[str, str]], *, kin
     """The Arrow table `write_parquet` writes (field and file metadata included)."""
     import pyarrow as pa
 
-    missing = [c for c in df.columns if c not in columns]
+    names = df.columns.tolist()  # (pandas' str columns iterate slowly: tolist)
+    missing = [c for c in names if c not in columns]
     if missing:
         raise ValueError(f"write_parquet: no unit for column(s) {', '.join(map(str, missing))}")
-    meta = {c: {"unit": columns[c][0], "description": columns[c][1]} for c in df.columns}
+    meta = {c: {"unit": columns[c][0], "description": columns[c][1]} for c in names}
     if isinstance(df.index, pd.RangeIndex) and df.index.start == 0 and df.index.step == 1 and df.columns.is_unique \
             and all(isinstance(t, np.dtype) and np.issubdtype(t, np.number) for t in df.dtypes):
         table = _numeric_table(df, meta)  # a run's series: the same file, some 5x faster than from_pandas
@@ -125,9 +126,9 @@ def _numeric_table(df: pd.DataFrame, meta: dict):
     for dtype in dict.fromkeys(df.dtypes):
         mask = (df.dtypes == dtype).to_numpy()
         block = df.loc[:, mask].to_numpy()
-        for j, name in enumerate(df.columns[mask]):
+        for j, name in enumerate(df.columns[mask].tolist()):
             arrays[name] = pa.array(np.ascontiguousarray(block[:, j]))
-    names = list(df.columns)
+    names = df.columns.tolist()
     schema = pa.schema([pa.field(n, arrays[n].type, metadata=meta[n]) for n in names])
     return pa.Table.from_arrays([arrays[n] for n in names], schema=schema)
 

@@ -106,13 +106,13 @@ def chunk_table(runs: list) -> tuple[pd.DataFrame | None, dict, dict]:
     if not runs:
         return None, {}, {}
     frame, described = result_frame(runs[0][1])
-    names = list(frame.columns)
+    names = frame.columns.tolist()  # (pandas' str columns iterate slowly: tolist)
     counts = [len(r.table) for _, r in runs]
     starts = np.concatenate([[0], np.cumsum(counts)])
     places = {rid: {"first": int(first), "count": n, "columns": names}
               for (rid, _), first, n in zip(runs, starts, counts)}
     columns = {RUN_COLUMN: RUN_COLUMN_META, **described}
-    kinds = [(list(r.table.columns), list(r.table.dtypes), state_names(r)) for _, r in runs]
+    kinds = [(r.table.columns.tolist(), list(r.table.dtypes), state_names(r)) for _, r in runs]
     if any(kind != kinds[0] for kind in kinds):  # several plants: each run's own frame
         frames = []
         for j, (rid, result) in enumerate(runs):
@@ -147,7 +147,7 @@ def write_chunk(path: Path, frame: pd.DataFrame, columns: dict, run_ids: list[st
     by its run ids), atomically."""
     from agro_mj.run.tables import save_table
 
-    save_table(frame, path, {c: columns[c] for c in frame.columns}, kind="sweep_chunk",
+    save_table(frame, path, {c: columns[c] for c in frame.columns.tolist()}, kind="sweep_chunk",
                description={"runs": run_ids})
 
 
