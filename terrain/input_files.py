@@ -119,7 +119,11 @@ def content_digest(path, name: str, max_bytes: int | None = MAX_TEXT_BYTES) -> s
     only when its status changed since the last read (device, inode, size, modification and
     change times in ns) or its last change is under `SETTLED_NS` old, so an edited file is
     always read afresh and an unchanged one is not read at every look."""
-    st = os.stat(input_file(path, name, max_bytes))
+    try:
+        st = os.stat(path)
+    except (OSError, TypeError, ValueError):  # refused as `input_file` refuses it, naming ``name``
+        st = os.stat(input_file(path, name, max_bytes))
+    _check_stat(st, path, name, max_bytes)
     version = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, st.st_ctime_ns)
     text = os.fspath(path)
     known = _DIGESTS.get(text)
