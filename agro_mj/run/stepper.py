@@ -29,18 +29,25 @@ from agro_mj.tyre.params import I_INFLPRES
 
 HUGE = 1e10
 """|signal| above which a state is huge (MuJoCo's own bound, mjMAXVAL)."""
+TABLE_COLUMNS = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
+"""The result table's columns, the log's first ones (the last two, whole numbers, as ints)."""
+FLOAT_COLUMNS, INT_COLUMNS = pd.Index(TABLE_COLUMNS[:-2]), pd.Index(TABLE_COLUMNS[-2:])
 
 
 class RunStepper:
     """The stages of one described run (module docstring): build the plant and the buffers,
     then for each pass `start_pass`, rows until `pass_open` is False (`step_rows` alone, or a
     batch's outcome through `take_rows`), `end_pass`; finally `result`. ``starts``: the settled
-    starts the runs of a batch share (`agro_mj.plants.settled_starts`)."""
+    starts the runs of a batch share (`agro_mj.plants.settled_starts`); ``plant``: the run's
+    plant in its freshly built state (`agro_mj.batch.plant_pool`; None: built here)."""
 
-    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None):
+    def __init__(self, run: RunDescription, driver=None, progress: bool = False, starts: SettledStarts | None = None,
+                 plant=None):
         self.run = run
         v = run.vehicle
-        self.plant = plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        if plant is None:
+            plant = plant_class(run.model)(v, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
+        self.plant = plant
         if run.plant_edit is None:  # ``starts``: settled starts shared with other runs (an edited plant settles alone)
             plant.settled_starts = starts
         start_tap(plant, run)
@@ -164,14 +171,14 @@ class RunStepper:
         """The run's `Result` (after its last pass; ``error`` says why a fault stopped it)."""
         self.bar.close()
         run, plant, i, error = self.run, self.plant, self.i, self.error
-        names = ("t",) + PLANT_COLUMNS + ("speed_cmd", "steer_cmd", "mode", "pass_index")
+        names = TABLE_COLUMNS
         rows = self.log[:i]
         bad_row = first_bad_row(rows, run)
         if bad_row is not None and error is None:
             i, error = bad_row
             rows = self.log[:i]
-        ints = ("mode", "pass_index")  # whole numbers in the log: int columns
-        table = pd.DataFrame({c: rows[:, j].astype(int) if c in ints else rows[:, j] for j, c in enumerate(names)})
+        table = pd.concat([pd.DataFrame(rows[:, :-2], columns=FLOAT_COLUMNS, copy=True),  # the floats as one block
+                           pd.DataFrame(rows[:, -2:].astype(int), columns=INT_COLUMNS)], axis=1)  # whole numbers
         result = Result(
             scenario=run.scenario, model=run.model, vehicle=run.vehicle.name, table=table, qpos=self.poses[:i],
             qvel=self.rates[:i],
