@@ -3,7 +3,7 @@ scaling over threads and its rate over the single environment (`agro_mj.gym.vect
 
 from __future__ import annotations
 
-from agro_mj.gym.bench import preview_policy
+from agro_mj.gym.bench import preview_actions, preview_policy
 
 
 def bench_vector_env(quick: bool = False) -> dict:
@@ -11,14 +11,15 @@ def bench_vector_env(quick: bool = False) -> dict:
     (64 (quick: 16) environments x vector steps over the wall time) of ``gymnasium.make_vec(
     "agro_mj/PathFollow-v0", num_envs=64, vectorization_mode="vector_entry_point",
     threads=2)`` on the analytic / multibody plant at its defaults, every environment driven by
-    `preview_policy` (ends autoreset); vector_env_scaling_2: the analytic vector's rate on 2
-    threads over 1 (vector_env_scaling_2_multibody the same on the multibody plant); and
-    vector_env_over_gym (_multibody): the vector's rate over the single environment's
+    `preview_policy` computed for all of them at once (`preview_actions`: the (N, 2) action
+    array a learner's batched policy hands a vector; the single environment gets its action
+    from `preview_policy`, one observation a step), ends autoreset; vector_env_scaling_2: the
+    analytic vector's rate on 2 threads over 1 (vector_env_scaling_2_multibody the same on the
+    multibody plant); and vector_env_over_gym (_multibody): the vector's rate over the single environment's
     (``gym_steps_per_s``' loop), timed in the same interleaved rounds. Targets:
     vector_env_over_gym at least 2.2, vector_env_scaling_2 at least 1.8. Best of 3 (quick: 1)
     rounds of 40 (quick: 10) vector steps and 2000 (quick: 400) single steps."""
     import gymnasium
-    import numpy as np
 
     import agro_mj.gym  # noqa: F401  (registers the environment)
     from agro_mj.bench.timing import best, interleaved, ratio
@@ -39,12 +40,11 @@ def bench_vector_env(quick: bool = False) -> dict:
         for threads in (1, 2):
             vec = gymnasium.make_vec("agro_mj/PathFollow-v0", num_envs=n_envs, vectorization_mode="vector_entry_point",
                                      model=model, threads=threads)
-            vstate = {"obs": vec.reset(seed=0)[0]}
+            vstate, batch_act = {"obs": vec.reset(seed=0)[0]}, preview_actions(vec)
 
-            def run_vec(vec=vec, act=act, vstate=vstate):
+            def run_vec(vec=vec, act=batch_act, vstate=vstate):
                 for _ in range(vec_steps):
-                    actions = np.array([act(o) for o in vstate["obs"]])
-                    vstate["obs"] = vec.step(actions)[0]
+                    vstate["obs"] = vec.step(act(vstate["obs"]))[0]
 
             cases[f"vec{threads}_{model}"] = run_vec
     times = interleaved(cases, rounds)

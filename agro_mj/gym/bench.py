@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 import time
 
+import numpy as np
+
 
 def preview_policy(env):
     """A cheap path follower on the observation: pure pursuit of the 2 m preview point
@@ -14,6 +16,25 @@ def preview_policy(env):
 
     def act(obs):
         return e.command_to_action(math.atan(2.0 * wheelbase * float(obs[12]) / 4.0), speed)
+
+    return act
+
+
+def preview_actions(env):
+    """`preview_policy` for a batch of observations, as a learner hands a vectorised
+    environment its actions: (N, obs) -> (N, 2) float32, each row the action `preview_policy`
+    gives that observation (NumPy's arctan may differ from ``math.atan`` in the last bit).
+    ``env``: a single environment or a vectorised one (its first environment's vehicle)."""
+    e = env.unwrapped
+    e = e.envs[0] if hasattr(e, "envs") else e
+    wheelbase, speed = e.vehicle.wheelbase, e.v_ref(0.0)
+    speed_action = 2.0 * speed / e.max_speed - 1.0
+
+    def act(obs):
+        steer = np.arctan(2.0 * wheelbase * np.asarray(obs[:, 12], dtype=np.float64) / 4.0)
+        a = np.empty((len(steer), 2))
+        a[:, 0], a[:, 1] = steer / e.steer_limit, speed_action
+        return np.clip(a, -1.0, 1.0).astype(np.float32)
 
     return act
 

@@ -199,3 +199,23 @@ def test_bench_reports_the_pinned_key():
 
     figures = bench_gym(quick=True)
     assert figures["gym_steps_per_s"] > 0 and figures["gym_steps_per_s_multibody"] > 0
+
+
+def test_the_batched_preview_policy_gives_each_observation_the_single_policys_action():
+    """Reference: `preview_policy`, one observation at a time (NumPy's arctan may round the
+    last bit differently from ``math.atan``: at most 1 float32 ulp)."""
+    from agro_mj.gym.bench import preview_actions
+
+    env = make(model="analytic", max_time=2.0)
+    act = preview_policy(env)
+    obs, _ = env.reset(seed=3)
+    seen = [obs]
+    for _ in range(30):
+        obs = env.step(act(obs))[0]
+        seen.append(obs)
+    seen = np.array(seen)
+    seen[::4, 12] *= 40.0  # some far off the path: the steer clipped at its limit
+    batched = preview_actions(env)(seen)
+    assert batched.dtype == np.float32 and batched.shape == (len(seen), 2)
+    np.testing.assert_array_max_ulp(batched, np.array([act(o) for o in seen]), maxulp=1)
+    assert (np.abs(batched[::4, 0]) == 1.0).any() and (np.abs(batched[1::4, 0]) < 1.0).all()
