@@ -1,17 +1,20 @@
 """One control period of many plants in one compiled parallel call (`advance_plants`): the
 vectorised Gymnasium environment's physics.
 
-Each plant's command is set as `agro_mj.plants.base.TyreSoilPlant.advance` sets it, the
-physics steps of all plants whose kernels have the same numba types run in one call of
-`agro_mj.batch.kernels` (`steps_batch`), and each plant then gets what ``advance`` does
-after its steps (a multibody plant's MuJoCo warning check, the ruts' dirty flag). Plants
-without a compiled integrator (the analytic plant's ODE integrators) advance one by one.
+Each plant's command is set as `agro_mj.plants.base.TyreSoilPlant.advance` sets it (all in
+one compiled call, `set_commands`), the physics steps of all plants whose kernels have the
+same numba types run in one call of `agro_mj.batch.kernels` (`steps_batch`), and each plant
+then gets what ``advance`` does after its steps: a multibody plant's MuJoCo warning check
+(``check_warnings``, for the plants whose warning counts `warned` finds set: it returns the
+steps done unchanged for the others) and the ruts' dirty flag. Plants without a compiled
+integrator (the analytic plant's ODE integrators) advance one by one.
 """
 
 from __future__ import annotations
 
 import numba
 import numpy as np
+from numba import njit
 
 from agro_mj.batch.kernels import quietly, robot_list, steps_batch
 from agro_mj.batch.runner import LAUNCH
@@ -24,6 +27,30 @@ def step_args(plant) -> tuple | None:
     or None (no compiled integrator)."""
     args = plant.loop_args()
     return None if args is None else args.kernel
+
+
+@njit(cache=True)
+def set_commands(cmds, members, steer, speed, mode, which):
+    """The command (``steer[j]`` [rad], ``speed[j]`` [m/s], ``mode``) into ``cmds[m]``, the
+    command array of plant j = ``members[m]``, where ``which[j]``."""
+    for m in range(members.size):
+        j = members[m]
+        if which[j]:
+            cmd = cmds[m]
+            cmd[CMD_STEER], cmd[CMD_MODE], cmd[CMD_SPEED] = steer[j], mode, speed[j]
+
+
+@njit(cache=True)
+def warned(counts, members, which, out):
+    """``out[m]``: whether plant j = ``members[m]``, where ``which[j]``, has a MuJoCo warning
+    count set (``counts[m]``)."""
+    for m in range(members.size):
+        out[m] = False
+        if which[members[m]]:
+            for c in counts[m]:
+                if c != 0:
+                    out[m] = True
+                    break
 
 
 class PlantBatch:
@@ -44,17 +71,20 @@ class PlantBatch:
                 same.append(args)
         # per kind of plant: one call (the plants' indices, their arguments as a typed list)
         self.calls = [(name, np.array(js), robot_list(args)) for (name, _), (js, args) in groups.items()]
+        compiled = [j for js, _ in groups.values() for j in js]
+        self._compiled = np.array(compiled, dtype=np.int64)
+        self._cmds = robot_list([self.plants[j].cmd for j in compiled]) if compiled else None
+        self._multibody = np.array([j for j in compiled if self.plants[j].name == "multibody"], dtype=np.int64)
+        self._counts = robot_list([self.plants[j].warnings for j in self._multibody]) if self._multibody.size else None
+        self._rutted = [j for j in compiled if self.plants[j].ruts is not None]
 
     def advance(self, n: int, steer: np.ndarray, speed: np.ndarray, mode: int, which: np.ndarray) -> np.ndarray:
         """n physics steps of every plant j with ``which[j]``, commanded by (``steer[j]`` [rad],
         ``speed[j]`` [m/s], ``mode``); returns the steps each did (0 for the others)."""
         done = np.zeros(len(self.plants), dtype=np.int64)
-        t0 = {}
-        for j, plant in enumerate(self.plants):
-            if which[j]:
-                plant.cmd[CMD_STEER], plant.cmd[CMD_MODE], plant.cmd[CMD_SPEED] = steer[j], mode, speed[j]
-                if plant.name == "multibody":
-                    t0[j] = plant.data.time
+        if self._cmds is not None:
+            set_commands(self._cmds, self._compiled, steer, speed, mode, which)
+        t0 = [self.plants[j].data.time for j in self._multibody]
         with LAUNCH:
             saved = numba.get_num_threads()
             numba.set_num_threads(self.threads)
@@ -71,10 +101,13 @@ class PlantBatch:
         for j in self.alone:
             if which[j]:
                 done[j] = self.plants[j].advance(n, steer[j], speed[j], mode)
-        for j, plant in enumerate(self.plants):
-            if which[j] and j not in self.alone:
-                if plant.name == "multibody":
-                    done[j] = plant.check_warnings(n, t0[j], int(done[j]))
-                if plant.ruts is not None and done[j]:
-                    plant.hfield_dirty = True
+        if self._counts is not None:
+            flags = np.zeros(self._multibody.size, dtype=np.bool_)
+            warned(self._counts, self._multibody, which, flags)
+            for m in np.flatnonzero(flags):
+                j = self._multibody[m]
+                done[j] = self.plants[j].check_warnings(n, t0[m], int(done[j]))
+        for j in self._rutted:
+            if which[j] and done[j]:
+                self.plants[j].hfield_dirty = True
         return done
