@@ -33,6 +33,7 @@ from gymnasium.vector.utils import batch_space
 from agro_mj.batch.plants import PlantBatch
 from agro_mj.batch.runner import check_threads
 from agro_mj.checks import InputError, number
+from agro_mj.constants import WHEELS
 from agro_mj.gym.episode_events import EpisodesEvents, bogged_wheels
 from agro_mj.gym.outcome import END_REASONS, NO_END
 from agro_mj.gym.path_follow import BOUND, ActionError, PathFollowEnv, checked_action
@@ -45,6 +46,8 @@ MAX_ENVS = 4096
 _INFO_ROWS = {"x": OBSERVATION_INDEX["x"], "y": OBSERVATION_INDEX["y"], "yaw": OBSERVATION_INDEX["yaw"],
               "speed": OBSERVATION_INDEX["vx"]}
 """The infos taken from the plant row (`PathFollowEnv`'s info)."""
+_BOGGED = [tuple(bogged_wheels(mask)) for mask in range(1 << len(WHEELS))]
+"""The wheel names of each bogged-wheel mask (`bogged_wheels`), a new list of them per info."""
 
 
 class PathFollowVectorEnv(VectorEnv):
@@ -168,6 +171,8 @@ class PathFollowVectorEnv(VectorEnv):
         self._masks[i] = env.plant.status[PS_BOGGED]
         self._event[i], self._steps[i] = None, 0
         self._episodes.restart(i, episode)
+        if self._batch is not None and self._batch.plants[i] is not env.plant:
+            self._batch = None  # a new plant: `_plants` gathers the batch again
 
     def _reasons(self, idx: np.ndarray, done: np.ndarray, codes: np.ndarray, stalled: np.ndarray) -> np.ndarray:
         """Each stepped environment's end (`PathFollowEnv._termination`): ``fault`` (fewer steps
@@ -207,8 +212,8 @@ class PathFollowVectorEnv(VectorEnv):
         infos = {"t": self._t.copy(), "s": self._s.copy()}
         infos.update({key: self._rows[:, c].copy() for key, c in _INFO_ROWS.items()})
         bogged = np.full(n, None, dtype=object)
-        for i in range(n):
-            bogged[i] = bogged_wheels(int(self._masks[i]))
+        for i, mask in enumerate(self._masks.tolist()):
+            bogged[i] = list(_BOGGED[mask])
         infos.update(soil=self._soil.copy(), terrain=self._terrain.copy(), bogged=bogged)
         out = {}
         for key, value in infos.items():
@@ -226,11 +231,11 @@ class PathFollowVectorEnv(VectorEnv):
         return out
 
     def _plants(self) -> tuple[PlantBatch, PlantRows]:
-        """The batch of the environments' plants and their observation calls (rebuilt when a
-        reset gave one a new plant)."""
-        plants = [env.plant for env in self.envs]
-        if self._batch is None or any(a is not b for a, b in zip(self._batch.plants, plants)):
-            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants)
+        """The batch of the environments' plants and their observation calls (rebuilt after a
+        reset gave one a new plant: `_restart`)."""
+        if self._batch is None:
+            plants = [env.plant for env in self.envs]
+            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants, self.threads)
         return self._batch, self._rows_call
 
     def close_extras(self, **kwargs) -> None:
