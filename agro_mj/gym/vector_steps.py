@@ -7,10 +7,9 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from agro_mj.batch.kernels import robot_list
-from agro_mj.batch.runner import LAUNCH
 from agro_mj.driver import speed_at
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
@@ -18,17 +17,16 @@ from agro_mj.plants.layout import PS_BOGGED
 from agro_mj.plants.loop_contract import plant_observe
 
 
-@njit(cache=True, parallel=True, nogil=True)
+@njit(cache=True)
 def observe_plants(robots, members, active, points, arc, profile, t, bound, hints, rows, obs, s, masks):
     """Plant ``members[m]`` of one kind (``robots[m]``: its kernel bundle, observation row and
     status), if ``active``: its row into ``rows``, its observation at time ``t`` [s] (``profile``
     the speed profile's table) into ``obs``, the arc length into ``s`` (``hints`` updated) and
-    its bogged-wheel mask into ``masks``; on numba's threads (each plant writes its own row of
-    each array; ``prange``'s unsigned index cast as in `agro_mj.batch.kernels`)."""
-    for m in prange(members.size):
+    its bogged-wheel mask into ``masks``."""
+    for m in range(members.size):
         j = members[m]
         if active[j]:
-            kernel, row, status = robots[np.int64(m)]
+            kernel, row, status = robots[m]
             plant_observe(kernel)
             rows[j, :] = row
             s[j], hints[j] = observation(row, points, arc, hints[j], speed_at(profile, t[j]), bound, obs[j])
@@ -51,11 +49,11 @@ def step_outcomes(active, obs, ds, t, profile, control_hz, a0, last_a0, weights,
 
 class PlantRows:
     """The observation calls of a fixed list of plants: one `observe_plants` per kind of compiled
-    plant on ``threads`` numba threads, Python for the plants without compiled kernels (the
-    analytic plant's ODE integrators). Build a new one when a plant is replaced."""
+    plant, Python for the plants without compiled kernels (the analytic plant's ODE
+    integrators). Build a new one when a plant is replaced."""
 
-    def __init__(self, plants: list, threads: int = 1):
-        self.plants, self.threads = list(plants), threads
+    def __init__(self, plants: list):
+        self.plants = list(plants)
         groups: dict = {}
         self.alone: list[int] = []
         for j, plant in enumerate(self.plants):
@@ -71,15 +69,8 @@ class PlantRows:
 
     def observe(self, active, path, profile, t, bound, hints, rows, obs, s, masks) -> None:
         """`observe_plants` of every active plant (its arrays indexed by plant)."""
-        with LAUNCH:
-            saved = numba.get_num_threads()
-            numba.set_num_threads(self.threads)
-            try:
-                for members, robots in self.calls:
-                    observe_plants(robots, members, active, path.points, path.s, profile, t, bound, hints, rows, obs,
-                                   s, masks)
-            finally:
-                numba.set_num_threads(saved)
+        for members, robots in self.calls:
+            observe_plants(robots, members, active, path.points, path.s, profile, t, bound, hints, rows, obs, s, masks)
         for j in self.alone:
             if active[j]:
                 plant = self.plants[j]
