@@ -146,7 +146,9 @@ class EpisodesEvents:
         last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
         rows, columns = self._rows.shape[1:]
         back = idx[:, None] * rows + np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # flat row numbers
-        window = events.Rows(np.take(self._rows.reshape(-1), back[:, :, None] * columns + _WINDOW), WINDOW_COLUMNS)
+        # (columns, episodes, rows) seen as (episodes, rows, columns): each column one contiguous block
+        window = events.Rows(np.take(self._rows.reshape(-1), back[None] * columns + _WINDOW[:, None, None])
+                             .transpose(1, 2, 0), WINDOW_COLUMNS)
         kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
         runs = [self.runs[i] for i in idx]
         flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],

@@ -88,7 +88,9 @@ def edge_extent(terrain) -> tuple[float, float, float, float]:
 
 
 def _beyond(last: Rows, vehicle, extents: np.ndarray) -> np.ndarray:
-    """A wheel centre beyond an `edge_extent`."""
+    """A wheel centre beyond an `edge_extent` (none where every terrain is without an edge)."""
+    if not np.isfinite(extents).any():
+        return np.zeros(len(extents), dtype=bool)
     wx, wy = wheel_centres_xy(last, vehicle)
     return beyond_rows(wx, wy, tuple(extents[:, k, None] for k in range(4))).any(axis=1)
 
@@ -98,16 +100,14 @@ def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
     below `STUCK_SPEED` x its length (+ `MARGIN`); a window that does not reach back
     `STUCK_TIME` flags its episode unless it starts at the episode's first row."""
     t = window["t"]
-    n = t.shape[1]
-    covered = np.cumsum(np.concatenate([np.zeros((t.shape[0], 1)),
-                                        forward_travel(window["x"], window["y"], window["yaw"])], axis=1), axis=1)
+    episodes, n = t.shape
+    covered = np.zeros((episodes, n))
+    np.cumsum(forward_travel(window["x"], window["y"], window["yaw"]), axis=1, out=covered[:, 1:])
     stops = np.where(driving_rows(window), -1, np.arange(n))
-    last_stop = np.maximum.accumulate(stops, axis=1)  # the last row not driving up to each
-    rows = np.arange(t.shape[0])
-    out = np.zeros(t.shape[0], dtype=bool)
-    for i in (n - 2, n - 1):
-        j = (t <= (t[:, i] - STUCK_TIME)[:, None]).sum(axis=1) - 1  # the row STUCK_TIME before row i
-        back = np.maximum(j, 0)
-        slow = covered[:, i] - covered[rows, back] < STUCK_SPEED * (t[:, i] - t[rows, back]) + MARGIN
-        out |= np.where(j >= 0, (last_stop[:, i] < j) & slow, ~complete)
-    return out
+    last_stop = np.maximum.accumulate(stops, axis=1)[:, -2:]  # the last row not driving up to each of the two
+    newest = t[:, -2:]
+    j = (t[:, None, :] <= (newest - STUCK_TIME)[:, :, None]).sum(axis=2) - 1  # the rows STUCK_TIME before them
+    back = np.maximum(j, 0)
+    rows = np.arange(episodes)[:, None]
+    slow = covered[:, -2:] - covered[rows, back] < STUCK_SPEED * (newest - t[rows, back]) + MARGIN
+    return np.where(j >= 0, (last_stop < j) & slow, ~complete[:, None]).any(axis=1)
