@@ -32,7 +32,7 @@ from numba import njit, prange, typed
 from numba.core.errors import NumbaPendingDeprecationWarning
 
 from agro_mj.driver import PackedDriver
-from agro_mj.plants.loop_contract import LoopArgs, plant_advance
+from agro_mj.plants.loop_contract import LoopArgs, plant_advance, plant_observe
 from agro_mj.run.loop import plant_rows
 
 
@@ -96,9 +96,12 @@ def quietly(kernel, *args) -> None:
 
 @njit(cache=True, parallel=True, nogil=True)
 def steps_batch(kernels, n, active, done):
-    """One control period (``n`` physics steps) of every active plant; ``kernels[j]``: plant
-    j's kernel bundle (`agro_mj.plants.loop_contract.LoopArgs.kernel`), ``done[j]``: the
-    steps it did."""
+    """One control period (``n`` physics steps) of every active plant, then its observation
+    row at the state after them (`plant_observe`, what the caller observes next, on the
+    robot's own thread); ``kernels[j]``: plant j's kernel bundle
+    (`agro_mj.plants.loop_contract.LoopArgs.kernel`), ``done[j]``: the steps it did."""
     for j in prange(done.shape[0]):
         if active[j]:
-            done[j] = plant_advance(n, kernels[np.int64(j)])
+            kernel = kernels[np.int64(j)]
+            done[j] = plant_advance(n, kernel)
+            plant_observe(kernel)

@@ -3,7 +3,8 @@ vectorised Gymnasium environment's physics.
 
 Each plant's command is set as `agro_mj.plants.base.TyreSoilPlant.advance` sets it (all in
 one compiled call, `set_commands`), the physics steps of all plants whose kernels have the
-same numba types run in one call of `agro_mj.batch.kernels` (`steps_batch`), and each plant
+same numba types run in one call of `agro_mj.batch.kernels` (`steps_batch`, which then
+writes each plant's observation row, `plant.observe()`'s, on the same thread), and each plant
 then gets what ``advance`` does after its steps: a multibody plant's MuJoCo warning check
 (``check_warnings``, for the plants whose warning counts `warned` finds set: it returns the
 steps done unchanged for the others) and the ruts' dirty flag. Plants without a compiled

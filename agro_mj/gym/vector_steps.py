@@ -14,20 +14,19 @@ from agro_mj.driver import speed_at
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
-from agro_mj.plants.loop_contract import plant_observe
 
 
 @njit(cache=True)
 def observe_plants(robots, members, active, points, arc, profile, t, bound, hints, rows, obs, s, masks):
-    """Plant ``members[m]`` of one kind (``robots[m]``: its kernel bundle, observation row and
-    status), if ``active``: its row into ``rows``, its observation at time ``t`` [s] (``profile``
-    the speed profile's table) into ``obs``, the arc length into ``s`` (``hints`` updated) and
-    its bogged-wheel mask into ``masks``."""
+    """Plant ``members[m]`` of one kind (``robots[m]``: its observation row, as the period's
+    `agro_mj.batch.plants.PlantBatch.advance` left it, and its status), if ``active``: its row
+    into ``rows``, its observation at time ``t`` [s] (``profile`` the speed profile's table)
+    into ``obs``, the arc length into ``s`` (``hints`` updated) and its bogged-wheel mask into
+    ``masks``."""
     for m in range(members.size):
         j = members[m]
         if active[j]:
-            kernel, row, status = robots[m]
-            plant_observe(kernel)
+            row, status = robots[m]
             rows[j, :] = row
             s[j], hints[j] = observation(row, points, arc, hints[j], speed_at(profile, t[j]), bound, obs[j])
             masks[j] = status[PS_BOGGED]
@@ -48,9 +47,10 @@ def step_outcomes(active, obs, ds, t, profile, control_hz, a0, last_a0, weights,
 
 
 class PlantRows:
-    """The observation calls of a fixed list of plants: one `observe_plants` per kind of compiled
-    plant, Python for the plants without compiled kernels (the analytic plant's ODE
-    integrators). Build a new one when a plant is replaced."""
+    """The observation calls of a fixed list of plants, after their period's
+    `agro_mj.batch.plants.PlantBatch.advance` (which wrote the compiled plants' rows): one
+    `observe_plants` per kind of compiled plant, Python for the plants without compiled kernels
+    (the analytic plant's ODE integrators). Build a new one when a plant is replaced."""
 
     def __init__(self, plants: list):
         self.plants = list(plants)
@@ -61,7 +61,7 @@ class PlantRows:
             if args is None:
                 self.alone.append(j)
                 continue
-            robot = (args.kernel, args.obs, plant.status)
+            robot = (args.obs, plant.status)
             js, same = groups.setdefault(numba.typeof(robot), ([], []))
             js.append(j)
             same.append(robot)

@@ -38,6 +38,8 @@ def test_a_batched_period_equals_each_plants_own_advance():
             assert done[j] == 0 and not b.hfield_dirty and b.data.time == a.data.time
             continue
         assert done[j] == a.advance(20, steer[j], speed[j], MODE_DRIVE)
+        row = b.loop_args().obs.copy()  # as the batch left it: the row observed after its steps
+        np.testing.assert_array_equal(np.nan_to_num(row, nan=9.0), np.nan_to_num(a.observe(), nan=9.0))
         np.testing.assert_array_equal(b.cmd, a.cmd)
         np.testing.assert_array_equal(b.status, a.status)
         np.testing.assert_array_equal(b.warnings, a.warnings)
