@@ -77,6 +77,7 @@ class PlantBatch:
         self._cmds = robot_list([self.plants[j].cmd for j in compiled]) if compiled else None
         self._multibody = np.array([j for j in compiled if self.plants[j].name == "multibody"], dtype=np.int64)
         self._counts = robot_list([self.plants[j].warnings for j in self._multibody]) if self._multibody.size else None
+        self._datas = [self.plants[j].data for j in self._multibody]  # their MjData (the time before a period)
         self._rutted = [j for j in compiled if self.plants[j].ruts is not None]
 
     def advance(self, n: int, steer: np.ndarray, speed: np.ndarray, mode: int, which: np.ndarray) -> np.ndarray:
@@ -85,7 +86,7 @@ class PlantBatch:
         done = np.zeros(len(self.plants), dtype=np.int64)
         if self._cmds is not None:
             set_commands(self._cmds, self._compiled, steer, speed, mode, which)
-        t0 = [self.plants[j].data.time for j in self._multibody]
+        t0 = [data.time for data in self._datas]
         with LAUNCH:
             saved = numba.get_num_threads()
             numba.set_num_threads(self.threads)
