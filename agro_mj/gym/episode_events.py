@@ -83,16 +83,27 @@ def first_terminal(rows: np.ndarray, run, kernel_bogged) -> Event | None:
 
 
 _COLUMN = {name: k for k, name in enumerate(NAMES)}
-_WINDOW = np.array([_COLUMN[c] for c in WINDOW_COLUMNS])
+_TRACKED = np.array([_COLUMN[c] for c in WINDOW_COLUMNS[:-1]])
+"""The columns of `NAMES` the stuck screen's window reads (all of `WINDOW_COLUMNS` but ``travel``)."""
+_MODE, _SPEED_CMD = WINDOW_COLUMNS.index("mode"), WINDOW_COLUMNS.index("speed_cmd")
+_X, _Y, _YAW = _COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]
+
+
+def _travel(rows: np.ndarray) -> np.ndarray:
+    """The forward travel [m] from each of ``rows`` (`NAMES`, along the second to last axis) to the next."""
+    return events.forward_travel(rows[..., _X], rows[..., _Y], rows[..., _YAW])
 
 
 class EpisodesEvents:
     """The rows of N episodes, (N, rows, `NAMES`), and the first terminal event of each
     (`first`), screened (module docstring). ``rate``: rows per second [Hz] (the window of the
-    ``stuck`` screen); ``rows``: rows kept per episode before the array grows."""
+    ``stuck`` screen); ``rows``: rows kept per episode before the array grows. The stuck
+    screen's `WINDOW_COLUMNS` are kept apart, (columns, N, rows), each episode's a contiguous
+    run per column, the forward travel to the next row computed once, when that row is logged."""
 
     def __init__(self, n: int, rate: float, rows: int):
         self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
+        self._track = np.zeros((len(WINDOW_COLUMNS), n, self._rows.shape[1]))
         self._n = np.zeros(n, dtype=np.int64)
         self._span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
         self.runs: list = [None] * n
@@ -106,6 +117,9 @@ class EpisodesEvents:
         while len(rows) > self._rows.shape[1]:
             self._grow()
         self._rows[i, :len(rows)] = rows
+        self._track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
+        self._track[-1, i, :len(rows)] = 0.0
+        self._track[-1, i, :len(rows) - 1] = _travel(rows)
         self._n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
@@ -117,6 +131,7 @@ class EpisodesEvents:
         """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`)."""
         pos = self._n[idx] - 1
         self._rows[idx, pos, -3], self._rows[idx, pos, -2], self._rows[idx, pos, -1] = speed_cmd, steer_cmd, mode
+        self._track[_MODE, idx, pos], self._track[_SPEED_CMD, idx, pos] = mode, speed_cmd
 
     def plant_status(self, idx: np.ndarray, t: np.ndarray, masks: np.ndarray) -> None:
         """The plants' bogged-wheel masks after a period ending at ``t`` [s] (`EpisodeEvents.plant_status`)."""
@@ -127,15 +142,19 @@ class EpisodesEvents:
 
     def log(self, idx: np.ndarray, t: np.ndarray, rows: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray,
             mode) -> None:
-        """Add each episode in ``idx`` its row observed at ``t`` [s] with the command held after
-        it (``mode``: one for all, or one each)."""
+        """Add each episode in ``idx`` (each with a row already, from `restart`) its row observed
+        at ``t`` [s] with the command held after it (``mode``: one for all, or one each)."""
         if (self._n[idx] == self._rows.shape[1]).any():
             self._grow()
         block = np.empty((len(idx), len(NAMES)))
         block[:, 0] = t
         block[:, 1:1 + rows.shape[1]] = rows
         block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
-        self._rows[idx, self._n[idx]] = block
+        pos = self._n[idx]
+        self._track[-1, idx, pos - 1] = _travel(np.stack([self._rows[idx, pos - 1], block], axis=1))[:, 0]
+        self._rows[idx, pos] = block
+        self._track[:-1, idx, pos] = block[:, _TRACKED].T
+        self._track[-1, idx, pos] = 0.0
         self._n[idx] += 1
 
     def first(self, idx: np.ndarray) -> list:
@@ -144,11 +163,10 @@ class EpisodesEvents:
             return []
         n = self._n[idx]
         last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
-        rows, columns = self._rows.shape[1:]
-        back = idx[:, None] * rows + np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # flat row numbers
-        # (columns, episodes, rows) seen as (episodes, rows, columns): each column one contiguous block
-        window = events.Rows(np.take(self._rows.reshape(-1), back[None] * columns + _WINDOW[:, None, None])
-                             .transpose(1, 2, 0), WINDOW_COLUMNS)
+        back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # the window's row numbers
+        track = self._track[:, idx[:, None], back]  # (columns, episodes, rows)
+        track[-1, :, :-1][back[:, 1:] == back[:, :-1]] = 0.0  # a repeated first row: no travel to itself
+        window = events.Rows(track.transpose(1, 2, 0), WINDOW_COLUMNS)  # each column one contiguous block
         kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
         runs = [self.runs[i] for i in idx]
         flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
@@ -162,3 +180,4 @@ class EpisodesEvents:
 
     def _grow(self) -> None:
         self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)
+        self._track = np.concatenate([self._track, np.zeros_like(self._track)], axis=2)

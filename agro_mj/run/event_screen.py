@@ -28,13 +28,15 @@ from __future__ import annotations
 import numpy as np
 
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
-                                chassis_clearance, deep_wheels, driving_rows, forward_travel, has_edge, sunk_rows,
+                                chassis_clearance, deep_wheels, driving_rows, has_edge, sunk_rows,
                                 tipped_rows, unloaded_rows, wheel_centres_xy)
 
 MARGIN = 1e-6
 """Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""
-WINDOW_COLUMNS = ("t", "x", "y", "yaw", "mode", "speed_cmd")
-"""The columns the ``stuck`` screen reads over its window."""
+WINDOW_COLUMNS = ("t", "mode", "speed_cmd", "travel")
+"""The columns the ``stuck`` screen reads over its window: detect's, and ``travel``, the forward
+travel [m] from each row to the next (`agro_mj.run.events.forward_travel`; 0 from the newest
+row, and from a repeated first row to itself)."""
 
 
 def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: list, extents: np.ndarray,
@@ -102,7 +104,7 @@ def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
     t = window["t"]
     episodes, n = t.shape
     covered = np.zeros((episodes, n))
-    np.cumsum(forward_travel(window["x"], window["y"], window["yaw"]), axis=1, out=covered[:, 1:])
+    np.cumsum(window["travel"][:, :-1], axis=1, out=covered[:, 1:])
     stops = np.where(driving_rows(window), -1, np.arange(n))
     last_stop = np.maximum.accumulate(stops, axis=1)[:, -2:]  # the last row not driving up to each of the two
     newest = t[:, -2:]
