@@ -46,6 +46,8 @@ MAX_ENVS = 4096
 _INFO_ROWS = {"x": OBSERVATION_INDEX["x"], "y": OBSERVATION_INDEX["y"], "yaw": OBSERVATION_INDEX["yaw"],
               "speed": OBSERVATION_INDEX["vx"]}
 """The infos taken from the plant row (`PathFollowEnv`'s info)."""
+_END_REASONS = np.array(END_REASONS, dtype=object)
+"""`END_REASONS` indexed by an array of end codes."""
 _BOGGED = [tuple(bogged_wheels(mask)) for mask in range(1 << len(WHEELS))]
 """The wheel names of each bogged-wheel mask (`bogged_wheels`), a new list of them per info."""
 
@@ -183,14 +185,15 @@ class PathFollowVectorEnv(VectorEnv):
         fault = done[idx] < substeps
         reasons[idx[fault]] = "fault"
         check = idx[~fault]
-        for i, event in zip(check, self._episodes.first(check)):
+        found = self._episodes.first(check)
+        for i, event in zip(check.tolist(), found):
             self._event[i] = event
             if event is not None:
                 reasons[i] = event.kind
-            else:
-                self._stalled[i] = stalled[i]
-                if codes[i] != NO_END:
-                    reasons[i] = END_REASONS[codes[i]]
+        calm = check[np.array([event is None for event in found], dtype=bool)]
+        self._stalled[calm] = stalled[calm]
+        ends = calm[codes[calm] != NO_END]
+        reasons[ends] = _END_REASONS[codes[ends]]
         return reasons
 
     def _info(self, i: int, reason) -> dict:
