@@ -86,12 +86,8 @@ _COLUMN = {name: k for k, name in enumerate(NAMES)}
 _TRACKED = np.array([_COLUMN[c] for c in WINDOW_COLUMNS[:-1]])
 """The columns of `NAMES` the stuck screen's window reads (all of `WINDOW_COLUMNS` but ``travel``)."""
 _MODE, _SPEED_CMD = WINDOW_COLUMNS.index("mode"), WINDOW_COLUMNS.index("speed_cmd")
-_X, _Y, _YAW = _COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]
-
-
-def _travel(rows: np.ndarray) -> np.ndarray:
-    """The forward travel [m] from each of ``rows`` (`NAMES`, along the second to last axis) to the next."""
-    return events.forward_travel(rows[..., _X], rows[..., _Y], rows[..., _YAW])
+_POSE = np.array([_COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]])
+"""The columns of `NAMES` the forward travel reads (x, y, yaw)."""
 
 
 class EpisodesEvents:
@@ -119,7 +115,7 @@ class EpisodesEvents:
         self._rows[i, :len(rows)] = rows
         self._track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
         self._track[-1, i, :len(rows)] = 0.0
-        self._track[-1, i, :len(rows) - 1] = _travel(rows)
+        self._track[-1, i, :len(rows) - 1] = events.forward_travel(*rows[:, _POSE].T)
         self._n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
@@ -151,7 +147,10 @@ class EpisodesEvents:
         block[:, 1:1 + rows.shape[1]] = rows
         block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
         pos = self._n[idx]
-        self._track[-1, idx, pos - 1] = _travel(np.stack([self._rows[idx, pos - 1], block], axis=1))[:, 0]
+        pose = np.empty((3, len(idx), 2))  # (x, y, yaw) of each episode's newest row and the new one
+        pose[:, :, 0] = self._rows[idx[:, None], (pos - 1)[:, None], _POSE].T
+        pose[:, :, 1] = block[:, _POSE].T
+        self._track[-1, idx, pos - 1] = events.forward_travel(*pose)[:, 0]
         self._rows[idx, pos] = block
         self._track[:-1, idx, pos] = block[:, _TRACKED].T
         self._track[-1, idx, pos] = 0.0
