@@ -166,8 +166,9 @@ class EpisodesEvents:
         track = self._track[:, idx[:, None], back]  # (columns, episodes, rows)
         track[-1, :, :-1][back[:, 1:] == back[:, :-1]] = 0.0  # a repeated first row: no travel to itself
         window = events.Rows(track.transpose(1, 2, 0), WINDOW_COLUMNS)  # each column one contiguous block
-        kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
-        runs = [self.runs[i] for i in idx]
+        episodes = idx.tolist()
+        kernel = np.array([self._kernel[i] is not None for i in episodes], dtype=bool)
+        runs = [self.runs[i] for i in episodes]
         flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
                        self._extents[idx], kernel) | self._ended[idx]
         found: list = [None] * len(idx)
