@@ -19,7 +19,7 @@ import numpy as np
 from agro_mj.constants import WHEELS
 from agro_mj.plants.layout import PLANT_COLUMNS, PS_BOGGED
 from agro_mj.run import events
-from agro_mj.run.event_screen import WINDOW_COLUMNS, edge_extent, screen
+from agro_mj.run.event_screen import LAST_COLUMNS, WINDOW_COLUMNS, edge_extent, screen
 from agro_mj.run.result import Event
 
 NAMES = ("t", *PLANT_COLUMNS, "speed_cmd", "steer_cmd", "mode")
@@ -86,6 +86,7 @@ _COLUMN = {name: k for k, name in enumerate(NAMES)}
 _TRACKED = np.array([_COLUMN[c] for c in WINDOW_COLUMNS[:-1]])
 """The columns of `NAMES` the stuck screen's window reads (all of `WINDOW_COLUMNS` but ``travel``)."""
 _MODE, _SPEED_CMD = WINDOW_COLUMNS.index("mode"), WINDOW_COLUMNS.index("speed_cmd")
+_LAST = np.array([_COLUMN[c] for c in LAST_COLUMNS])
 _POSE = np.array([_COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]])
 """The columns of `NAMES` the forward travel reads (x, y, yaw)."""
 
@@ -100,6 +101,7 @@ class EpisodesEvents:
     def __init__(self, n: int, rate: float, rows: int):
         self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
         self._track = np.zeros((len(WINDOW_COLUMNS), n, self._rows.shape[1]))
+        self._pose = np.zeros((3, n))  # (x, y, yaw) of each episode's newest row
         self._n = np.zeros(n, dtype=np.int64)
         self._span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
         self.runs: list = [None] * n
@@ -116,6 +118,7 @@ class EpisodesEvents:
         self._track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
         self._track[-1, i, :len(rows)] = 0.0
         self._track[-1, i, :len(rows) - 1] = events.forward_travel(*rows[:, _POSE].T)
+        self._pose[:, i] = rows[-1, _POSE]
         self._n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
@@ -148,9 +151,10 @@ class EpisodesEvents:
         block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
         pos = self._n[idx]
         pose = np.empty((3, len(idx), 2))  # (x, y, yaw) of each episode's newest row and the new one
-        pose[:, :, 0] = self._rows[idx[:, None], (pos - 1)[:, None], _POSE].T
+        pose[:, :, 0] = self._pose[:, idx]
         pose[:, :, 1] = block[:, _POSE].T
         self._track[-1, idx, pos - 1] = events.forward_travel(*pose)[:, 0]
+        self._pose[:, idx] = pose[:, :, 1]
         self._rows[idx, pos] = block
         self._track[:-1, idx, pos] = block[:, _TRACKED].T
         self._track[-1, idx, pos] = 0.0
@@ -161,7 +165,8 @@ class EpisodesEvents:
         if not len(idx):
             return []
         n = self._n[idx]
-        last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
+        newest = np.maximum(n[:, None] + np.arange(-2, 0), 0)  # the two newest rows' numbers
+        last = events.Rows(self._rows[idx[:, None, None], newest[:, :, None], _LAST], LAST_COLUMNS)
         back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # the window's row numbers
         track = self._track[:, idx[:, None], back]  # (columns, episodes, rows)
         track[-1, :, :-1][back[:, 1:] == back[:, :-1]] = 0.0  # a repeated first row: no travel to itself

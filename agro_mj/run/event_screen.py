@@ -27,12 +27,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from agro_mj.constants import WHEELS
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
                                 chassis_clearance, deep_wheels, driving_rows, has_edge, sunk_rows,
                                 tipped_rows, unloaded_rows, wheel_centres_xy)
 
 MARGIN = 1e-6
 """Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""
+LAST_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw", "mode", *(f"{signal}_{w}" for signal in ("fz", "sinkage")
+                                                                  for w in WHEELS))
+"""The columns the screen reads of the two newest rows (detect's names)."""
 WINDOW_COLUMNS = ("t", "mode", "speed_cmd", "travel")
 """The columns the ``stuck`` screen reads over its window: detect's, and ``travel``, the forward
 travel [m] from each row to the next (`agro_mj.run.events.forward_travel`; 0 from the newest
@@ -43,8 +47,9 @@ def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: li
            kernel_bogged: np.ndarray) -> np.ndarray:
     """Per episode, whether one of its two newest rows may hold a terminal event (module
     docstring). ``last``: the episodes' last two rows, (episodes, 2, columns) with detect's
-    names; ``window``: their last rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, the
-    newest last; an episode shorter than the window repeats its first row before it);
+    names, at least `LAST_COLUMNS`; ``window``: their last rows over at least `STUCK_TIME`
+    (`WINDOW_COLUMNS`, the newest last; an episode shorter than the window repeats its first
+    row before it);
     ``complete``: whether the window starts at the episode's first row; ``terrains`` each
     episode's `agro_mj.terrain.presets.Terrain` and ``extents`` (episodes, 4) their
     `edge_extent`; ``kernel_bogged``: whether the plant reported a wheel that its soil cannot
