@@ -19,7 +19,7 @@ import numpy as np
 from agro_mj.constants import WHEELS
 from agro_mj.plants.layout import PLANT_COLUMNS, PS_BOGGED
 from agro_mj.run import events
-from agro_mj.run.event_screen import WINDOW_COLUMNS, edge_extent, screen
+from agro_mj.run.event_screen import LAST_COLUMNS, WINDOW_COLUMNS, edge_extent, screen
 from agro_mj.run.result import Event
 
 NAMES = ("t", *PLANT_COLUMNS, "speed_cmd", "steer_cmd", "mode")
@@ -83,16 +83,25 @@ def first_terminal(rows: np.ndarray, run, kernel_bogged) -> Event | None:
 
 
 _COLUMN = {name: k for k, name in enumerate(NAMES)}
-_WINDOW = np.array([_COLUMN[c] for c in WINDOW_COLUMNS])
+_TRACKED = np.array([_COLUMN[c] for c in WINDOW_COLUMNS[:-1]])
+"""The columns of `NAMES` the stuck screen's window reads (all of `WINDOW_COLUMNS` but ``travel``)."""
+_MODE, _SPEED_CMD = WINDOW_COLUMNS.index("mode"), WINDOW_COLUMNS.index("speed_cmd")
+_LAST = np.array([_COLUMN[c] for c in LAST_COLUMNS])
+_POSE = np.array([_COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]])
+"""The columns of `NAMES` the forward travel reads (x, y, yaw)."""
 
 
 class EpisodesEvents:
     """The rows of N episodes, (N, rows, `NAMES`), and the first terminal event of each
     (`first`), screened (module docstring). ``rate``: rows per second [Hz] (the window of the
-    ``stuck`` screen); ``rows``: rows kept per episode before the array grows."""
+    ``stuck`` screen); ``rows``: rows kept per episode before the array grows. The stuck
+    screen's `WINDOW_COLUMNS` are kept apart, (columns, N, rows), each episode's a contiguous
+    run per column, the forward travel to the next row computed once, when that row is logged."""
 
     def __init__(self, n: int, rate: float, rows: int):
         self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
+        self._track = np.zeros((len(WINDOW_COLUMNS), n, self._rows.shape[1]))
+        self._pose = np.zeros((3, n))  # (x, y, yaw) of each episode's newest row
         self._n = np.zeros(n, dtype=np.int64)
         self._span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
         self.runs: list = [None] * n
@@ -106,6 +115,10 @@ class EpisodesEvents:
         while len(rows) > self._rows.shape[1]:
             self._grow()
         self._rows[i, :len(rows)] = rows
+        self._track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
+        self._track[-1, i, :len(rows)] = 0.0
+        self._track[-1, i, :len(rows) - 1] = events.forward_travel(*rows[:, _POSE].T)
+        self._pose[:, i] = rows[-1, _POSE]
         self._n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
@@ -117,6 +130,7 @@ class EpisodesEvents:
         """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`)."""
         pos = self._n[idx] - 1
         self._rows[idx, pos, -3], self._rows[idx, pos, -2], self._rows[idx, pos, -1] = speed_cmd, steer_cmd, mode
+        self._track[_MODE, idx, pos], self._track[_SPEED_CMD, idx, pos] = mode, speed_cmd
 
     def plant_status(self, idx: np.ndarray, t: np.ndarray, masks: np.ndarray) -> None:
         """The plants' bogged-wheel masks after a period ending at ``t`` [s] (`EpisodeEvents.plant_status`)."""
@@ -127,15 +141,23 @@ class EpisodesEvents:
 
     def log(self, idx: np.ndarray, t: np.ndarray, rows: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray,
             mode) -> None:
-        """Add each episode in ``idx`` its row observed at ``t`` [s] with the command held after
-        it (``mode``: one for all, or one each)."""
+        """Add each episode in ``idx`` (each with a row already, from `restart`) its row observed
+        at ``t`` [s] with the command held after it (``mode``: one for all, or one each)."""
         if (self._n[idx] == self._rows.shape[1]).any():
             self._grow()
         block = np.empty((len(idx), len(NAMES)))
         block[:, 0] = t
         block[:, 1:1 + rows.shape[1]] = rows
         block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
-        self._rows[idx, self._n[idx]] = block
+        pos = self._n[idx]
+        pose = np.empty((3, len(idx), 2))  # (x, y, yaw) of each episode's newest row and the new one
+        pose[:, :, 0] = self._pose[:, idx]
+        pose[:, :, 1] = block[:, _POSE].T
+        self._track[-1, idx, pos - 1] = events.forward_travel(*pose)[:, 0]
+        self._pose[:, idx] = pose[:, :, 1]
+        self._rows[idx, pos] = block
+        self._track[:-1, idx, pos] = block[:, _TRACKED].T
+        self._track[-1, idx, pos] = 0.0
         self._n[idx] += 1
 
     def first(self, idx: np.ndarray) -> list:
@@ -143,12 +165,15 @@ class EpisodesEvents:
         if not len(idx):
             return []
         n = self._n[idx]
-        last = events.Rows(self._rows[idx[:, None], np.maximum(n[:, None] + np.arange(-2, 0), 0)], NAMES)
-        rows, columns = self._rows.shape[1:]
-        back = idx[:, None] * rows + np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # flat row numbers
-        window = events.Rows(np.take(self._rows.reshape(-1), back[:, :, None] * columns + _WINDOW), WINDOW_COLUMNS)
-        kernel = np.array([self._kernel[i] is not None for i in idx], dtype=bool)
-        runs = [self.runs[i] for i in idx]
+        newest = np.maximum(n[:, None] + np.arange(-2, 0), 0)  # the two newest rows' numbers
+        last = events.Rows(self._rows[idx[:, None, None], newest[:, :, None], _LAST], LAST_COLUMNS)
+        back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # the window's row numbers
+        track = self._track[:, idx[:, None], back]  # (columns, episodes, rows)
+        track[-1, :, :-1][back[:, 1:] == back[:, :-1]] = 0.0  # a repeated first row: no travel to itself
+        window = events.Rows(track.transpose(1, 2, 0), WINDOW_COLUMNS)  # each column one contiguous block
+        episodes = idx.tolist()
+        kernel = np.array([self._kernel[i] is not None for i in episodes], dtype=bool)
+        runs = [self.runs[i] for i in episodes]
         flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
                        self._extents[idx], kernel) | self._ended[idx]
         found: list = [None] * len(idx)
@@ -160,3 +185,4 @@ class EpisodesEvents:
 
     def _grow(self) -> None:
         self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)
+        self._track = np.concatenate([self._track, np.zeros_like(self._track)], axis=2)

@@ -27,22 +27,29 @@ from __future__ import annotations
 
 import numpy as np
 
+from agro_mj.constants import WHEELS
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
-                                chassis_clearance, deep_wheels, driving_rows, forward_travel, has_edge, sunk_rows,
+                                chassis_clearance, deep_wheels, driving_rows, has_edge, sunk_rows,
                                 tipped_rows, unloaded_rows, wheel_centres_xy)
 
 MARGIN = 1e-6
 """Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""
-WINDOW_COLUMNS = ("t", "x", "y", "yaw", "mode", "speed_cmd")
-"""The columns the ``stuck`` screen reads over its window."""
+LAST_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw", "mode", *(f"{signal}_{w}" for signal in ("fz", "sinkage")
+                                                                  for w in WHEELS))
+"""The columns the screen reads of the two newest rows (detect's names)."""
+WINDOW_COLUMNS = ("t", "mode", "speed_cmd", "travel")
+"""The columns the ``stuck`` screen reads over its window: detect's, and ``travel``, the forward
+travel [m] from each row to the next (`agro_mj.run.events.forward_travel`; 0 from the newest
+row, and from a repeated first row to itself)."""
 
 
 def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: list, extents: np.ndarray,
            kernel_bogged: np.ndarray) -> np.ndarray:
     """Per episode, whether one of its two newest rows may hold a terminal event (module
     docstring). ``last``: the episodes' last two rows, (episodes, 2, columns) with detect's
-    names; ``window``: their last rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, the
-    newest last; an episode shorter than the window repeats its first row before it);
+    names, at least `LAST_COLUMNS`; ``window``: their last rows over at least `STUCK_TIME`
+    (`WINDOW_COLUMNS`, the newest last; an episode shorter than the window repeats its first
+    row before it);
     ``complete``: whether the window starts at the episode's first row; ``terrains`` each
     episode's `agro_mj.terrain.presets.Terrain` and ``extents`` (episodes, 4) their
     `edge_extent`; ``kernel_bogged``: whether the plant reported a wheel that its soil cannot
@@ -88,7 +95,9 @@ def edge_extent(terrain) -> tuple[float, float, float, float]:
 
 
 def _beyond(last: Rows, vehicle, extents: np.ndarray) -> np.ndarray:
-    """A wheel centre beyond an `edge_extent`."""
+    """A wheel centre beyond an `edge_extent` (none where every terrain is without an edge)."""
+    if not np.isfinite(extents).any():
+        return np.zeros(len(extents), dtype=bool)
     wx, wy = wheel_centres_xy(last, vehicle)
     return beyond_rows(wx, wy, tuple(extents[:, k, None] for k in range(4))).any(axis=1)
 
@@ -98,16 +107,14 @@ def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
     below `STUCK_SPEED` x its length (+ `MARGIN`); a window that does not reach back
     `STUCK_TIME` flags its episode unless it starts at the episode's first row."""
     t = window["t"]
-    n = t.shape[1]
-    covered = np.cumsum(np.concatenate([np.zeros((t.shape[0], 1)),
-                                        forward_travel(window["x"], window["y"], window["yaw"])], axis=1), axis=1)
+    episodes, n = t.shape
+    covered = np.zeros((episodes, n))
+    np.cumsum(window["travel"][:, :-1], axis=1, out=covered[:, 1:])
     stops = np.where(driving_rows(window), -1, np.arange(n))
-    last_stop = np.maximum.accumulate(stops, axis=1)  # the last row not driving up to each
-    rows = np.arange(t.shape[0])
-    out = np.zeros(t.shape[0], dtype=bool)
-    for i in (n - 2, n - 1):
-        j = (t <= (t[:, i] - STUCK_TIME)[:, None]).sum(axis=1) - 1  # the row STUCK_TIME before row i
-        back = np.maximum(j, 0)
-        slow = covered[:, i] - covered[rows, back] < STUCK_SPEED * (t[:, i] - t[rows, back]) + MARGIN
-        out |= np.where(j >= 0, (last_stop[:, i] < j) & slow, ~complete)
-    return out
+    last_stop = np.maximum.accumulate(stops, axis=1)[:, -2:]  # the last row not driving up to each of the two
+    newest = t[:, -2:]
+    j = (t[:, None, :] <= (newest - STUCK_TIME)[:, :, None]).sum(axis=2) - 1  # the rows STUCK_TIME before them
+    back = np.maximum(j, 0)
+    rows = np.arange(episodes)[:, None]
+    slow = covered[:, -2:] - covered[rows, back] < STUCK_SPEED * (newest - t[rows, back]) + MARGIN
+    return np.where(j >= 0, (last_stop < j) & slow, ~complete[:, None]).any(axis=1)
