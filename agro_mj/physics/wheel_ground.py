@@ -124,6 +124,16 @@ class ContactState(NamedTuple):
     or `agro_mj.terrain.wong_reece.wr_capacity_k`."""
 
 
+@njit(cache=True, inline="always")
+def borrowed_ground(ground):
+    """``ground`` (`Ground`) with its arrays borrowed (`agro_mj.physics.borrowed`). Robots of a
+    batch share one terrain: a kernel that borrows the ground once per call, before its steps,
+    counts no references to the shared arrays in them (on two threads each count moves the
+    array's reference cache line between the cores)."""
+    return Ground(borrowed(ground.heights), borrowed(ground.meta), borrowed(ground.soil_table),
+                  borrowed(ground.soil_field), borrowed(ground.soil_meta), ground.soil_mode, borrowed(ground.ruts))
+
+
 def pack_ground(heightfield: Heightfield, soil_map: SoilMap, ruts: RutMap | None) -> Ground:
     """The ground bundle the kernel reads. Its arrays are the plant's own: ruts imprinted by
     the kernel change ``heightfield.heights`` and ``ruts.depth`` in place."""

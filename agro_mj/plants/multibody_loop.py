@@ -20,7 +20,7 @@ from agro_mj.physics.drivetrain import CP_BF, CP_L, CS_DELTA, ackermann, speed_t
 from agro_mj.physics.hitch import HITCH_CLOCK, add_hitch_wrench
 from agro_mj.physics.rotations import quat_to_mat, quat_to_rpy
 from agro_mj.physics.wheel_ground import (W_AXIS, W_CENTRE, W_FORCE, W_RATE, W_TORQUE, W_VEL, ContactState, Ground,
-                                          Tyres, wheels_on_ground)
+                                          Tyres, borrowed_ground, wheels_on_ground)
 from agro_mj.plants.wheel_rows import wheel_columns, wheels_done
 from agro_mj.plants.camber_hinges import CamberHinges
 from agro_mj.plants.chassis_bundles import Actuators, Environment
@@ -137,7 +137,8 @@ def advance_multibody(n, kernel):
     plant's `MultibodyKernel`; returns the steps done."""
     mj, ids, camber, act, env = kernel.mj, kernel.ids, kernel.camber, kernel.actuators, kernel.environment
     dt, status, rows, spin = kernel.dt, kernel.status, kernel.rows, kernel.spin
-    ground, tyres, contact = kernel.ground, kernel.tyres, kernel.contact
+    # robots of a batch share the terrain: its references counted once, not every step
+    ground, tyres, contact = borrowed_ground(kernel.ground), kernel.tyres, kernel.contact
     pm, pd, flags = mj.model, mj.data, mj.disable_flags
     xpos, xmat, xipos, cvel, subtree_com = mj.xpos, mj.xmat, mj.xipos, mj.cvel, mj.subtree_com
     qpos, qvel, qacc, xfrc, ctrl, gravity = mj.qpos, mj.qvel, mj.qacc, mj.xfrc_applied, mj.ctrl, mj.gravity

@@ -24,6 +24,7 @@ from agro_mj.physics.drivetrain import (BRAKE_DAMPING, CP_BF, CP_L, CP_TBRAKE, C
                                         ackermann_rates, speed_targets, steering_actuator, wheel_torques)
 from agro_mj.physics.hitch import HITCH_CLOCK
 from agro_mj.physics.rotations import mat3_vec, mat3t_vec, quat_rate, quat_to_mat
+from agro_mj.physics.wheel_ground import borrowed_ground
 from agro_mj.plants.analytic.dynamics import accelerations, servo_torques
 from agro_mj.plants.analytic.loads import body_loads
 from agro_mj.plants.analytic.rigid_body import N_SCRATCH, rotation_step
@@ -89,6 +90,7 @@ def advance_fixed(n, dt, AP, X, aux, dynamics, ground, tyres, contact, actuators
     updated once) -> aerodynamics -> steering actuator and speed loop -> equations of
     motion -> (the sensor tap, `agro_mj.plants.sensor_tap`) -> velocities then positions.
     Returns the number of steps done (fewer on a fault: ``status``)."""
+    ground = borrowed_ground(ground)  # robots of a batch share the terrain: counted once, not every step
     work, spin, Mm, acc = dynamics.work, dynamics.spin, dynamics.mass, dynamics.acc
     omd, aero_w, tau = dynamics.spin_acc, dynamics.aero, dynamics.torque
     tap_rows, tap_ctl = tap.rows, tap.ctl
