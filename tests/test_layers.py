@@ -10,8 +10,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = {"agro_mj": "agro_mj", "terrain": "agro_mj.terrain", "viz": "agro_mj.viz"}
 """Repository folder -> the import name it installs as."""
-LAYERS = ("terrain", "json_text", "constants", "models_path", "checks", "outputs", "output_guards", "tyre",
-          "vehicle", "physics", "plants", "sensors", "driver", "run_values", "scenarios", "run", "rig", "batch",
+LAYERS = ("terrain", "json_text", "exact_keys", "constants", "models_path", "checks", "outputs", "output_guards",
+          "tyre", "vehicle", "physics", "plants", "sensors", "driver", "run_values", "scenarios", "run", "rig", "batch",
           "export", "sweep", "control", "gym", "fit", "bench", "precompile", "viz", "cli")
 """The packages and top-level modules of ``agro_mj``, bottom up: each imports only from those
 before it. The package's ``__init__`` (the facade ``agro_mj.simulate``) is above them all."""

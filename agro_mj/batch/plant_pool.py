@@ -17,7 +17,8 @@ from collections import OrderedDict
 
 from agro_mj.plants.fresh_state import fresh_state, restore_fresh
 from agro_mj.plants.mujoco_model import shared_model
-from agro_mj.plants.settled_starts import Same, frozen, soil_map_key
+from agro_mj.exact_keys import frozen
+from agro_mj.plants.settled_starts import Same, soil_map_key
 from agro_mj.run.description import RunDescription, plant_class
 from agro_mj.tyre import MagicFormula
 

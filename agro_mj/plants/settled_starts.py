@@ -25,6 +25,8 @@ from collections import OrderedDict
 
 import numpy as np
 
+from agro_mj.exact_keys import frozen
+
 
 class Same:
     """An object compared and hashed by identity inside a key (holding it keeps its id unique)."""
@@ -47,24 +49,6 @@ def soil_map_key(soil_map) -> tuple:
     soils = [(type(s), tuple(getattr(s, f.name) for f in dataclasses.fields(s))) for s in soil_map.soils]
     return (frozen(soils), field.shape, field.dtype.str,
             field.tobytes(), frozen((soil_map.spacing, soil_map.origin)), soil_map.mode)
-
-
-def frozen(value):
-    """``value`` as a hashable key: numbers by type and bits (-0.0 is not 0.0), sequences and
-    arrays as tuples of their items, mappings as sorted item tuples; `TypeError` for anything
-    else unhashable."""
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float):
-        return "float", value.hex()
-    if isinstance(value, (bool, int)):
-        return type(value).__name__, value
-    if isinstance(value, dict):
-        return ("dict", tuple(sorted((k, frozen(v)) for k, v in value.items())))
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return (type(value).__name__, tuple(frozen(v) for v in value))
-    hash(value)
-    return value
 
 
 def plant_inputs(plant_class, vehicle, heightfield, soil_map, dt: float, sources: tuple,

@@ -25,10 +25,11 @@ ground, continued linearly below zero load only to locate the root.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+
+from agro_mj.exact_keys import frozen
 
 from agro_mj import constants as C
 
@@ -268,7 +269,10 @@ def tip_over(vehicle) -> TipOver:
     (module docstring), and its rigid ones (`Vehicle.rigid_tip_over_angles`). Found once per
     process for robots equal in everything it reads (`statics_key`): the candidates of a
     ``fit vehicle``, each a new robot with other tyre coefficients, share it."""
-    key = statics_key(vehicle)
+    try:
+        key = statics_key(vehicle)
+    except TypeError:  # a field that cannot be keyed exactly: solved afresh
+        return _tip_over(vehicle)
     found = _TIP_OVERS.pop(key, None)
     if found is None:
         found = _tip_over(vehicle)
@@ -286,7 +290,8 @@ def statics_key(vehicle) -> tuple:
     """Everything the statics read of ``vehicle``, exactly (floats by their bits): every field
     but its name, its file paths and its inertias (a static balance has none: a ``fit vehicle``
     of Izz changes only them), and of its tyre file the vertical law's parameters
-    (`agro_mj.tyre.kernel.vertical.VERTICAL_FORCE_INPUTS`) and the vertical stiffness."""
+    (`agro_mj.tyre.kernel.vertical.VERTICAL_FORCE_INPUTS`) and the vertical stiffness
+    (`agro_mj.exact_keys.frozen`; `TypeError` for a field that cannot be keyed)."""
     import dataclasses
 
     from agro_mj.tyre import MagicFormula
@@ -295,31 +300,11 @@ def statics_key(vehicle) -> tuple:
 
     skip = {"name", "mjcf_path", "scene_path", "toml_path", "tyre_path", "inertia", "chassis_inertia",
             "wheel_spin_inertia"}
-    fields = tuple((f.name, _exact(getattr(vehicle, f.name))) for f in dataclasses.fields(vehicle)
+    fields = tuple((f.name, frozen(getattr(vehicle, f.name))) for f in dataclasses.fields(vehicle)
                    if f.name not in skip)
     tyre = MagicFormula.shared(vehicle.tyre_path)
     law = tyre.packed[[getattr(tp, "I_" + n) for n in VERTICAL_FORCE_INPUTS]]
-    return fields, _exact(law), _exact(float(tyre.vertical_stiffness))
-
-
-def _exact(value):
-    """A hashable, exact image of a parameter value (arrays and floats by their bytes)."""
-    import dataclasses
-
-    if dataclasses.is_dataclass(value):
-        fields = dataclasses.fields(value)
-        return type(value).__qualname__, tuple((f.name, _exact(getattr(value, f.name))) for f in fields)
-    if isinstance(value, np.ndarray):
-        return value.dtype.str, value.shape, value.tobytes()
-    if isinstance(value, float):
-        return float.hex(value)
-    if isinstance(value, (list, tuple)):
-        return tuple(_exact(v) for v in value)
-    if isinstance(value, Mapping):
-        return tuple(sorted((str(k), _exact(v)) for k, v in value.items()))
-    if value is None or isinstance(value, (str, int, bool)):
-        return value
-    return object()  # not known to compare exactly: a key no other robot shares
+    return fields, frozen(law), frozen(float(tyre.vertical_stiffness))
 
 
 def _tip_over(vehicle) -> TipOver:
