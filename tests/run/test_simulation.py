@@ -170,6 +170,17 @@ def test_cli_vehicle_show_prints_paper_mass_and_wheelbase():
     assert res.exit_code != 0 and "hunter_se" in res.output
 
 
+def test_bench_estimators_on_fixed_times():
+    """`best` is the smallest time; `ratio` the median of the within-round ratios, so one slow
+    round (the third: the machine loaded) moves neither."""
+    from agro_mj.bench.timing import best, ratio
+
+    times = {"bare": [1.0, 1.2, 3.0], "run": [4.0, 4.8, 6.0]}
+    assert best(times, "bare") == 1.0
+    assert ratio(times, "bare", "run") == pytest.approx(0.25)
+    assert ratio(times, "run", "bare") == pytest.approx(4.0)
+
+
 def test_bench_quick_json():
     res = CliRunner().invoke(main, ["bench", "--json", "--quick"])
     assert res.exit_code == 0, res.output
@@ -181,7 +192,13 @@ def test_bench_quick_json():
                 "sweep_efficiency_2", "vector_env_steps_per_s", "vector_env_steps_per_s_multibody",
                 "vector_env_scaling_2"):
         assert figures[key] > 0, key
-    assert figures["run_efficiency"] == pytest.approx(figures["dlc_rtf_multibody"] / figures["bare_loop_rtf"], rel=0.5)
+    # A whole run steps the same model as the bare loop plus its tyres, soil and logging, so
+    # neither estimator of its efficiency (median of per-round ratios; ratio of best times) can
+    # exceed 1 beyond timing noise; a unit slip between the run's and the loop's simulated time
+    # (s against ms, or chunks against steps) moves them by 10x or more. The two estimators are
+    # not compared with each other: on a loaded machine they differ by 1.5x (CI, stop 33).
+    for efficiency in (figures["run_efficiency"], figures["dlc_rtf_multibody"] / figures["bare_loop_rtf"]):
+        assert 0.02 < efficiency < 1.3
     assert len(figures["machine"]["load_average_before"]) == 3
 
 
