@@ -6,17 +6,10 @@ own ``MjData`` or analytic state); ``agro-mj sweep --batch N`` and the vectorise
 environment (`agro_mj.gym.vector`) are built on it.
 """
 
-import os
+from agro_mj.batch.threading_layer import prefer_tbb
 
-import numba
+prefer_tbb()  # before any parallel call: fork-safe, TBB where installed (agro_mj.batch.threading_layer)
 
-if numba.config.THREADING_LAYER == "default" and "NUMBA_THREADING_LAYER" not in os.environ:
-    # a sweep forks its pool workers from a process that may have run batched calls, and GNU
-    # OpenMP (numba's "omp" layer) aborts a forked child that starts a parallel region; numba
-    # picks a fork-safe layer (TBB, Intel OpenMP, or its own workqueue) instead. Set
-    # NUMBA_THREADING_LAYER to choose another.
-    numba.config.THREADING_LAYER = "forksafe"
-
-from agro_mj.batch.runner import check_threads, max_threads, simulate_many
+from agro_mj.batch.runner import check_threads, max_threads, simulate_many  # noqa: E402
 
 __all__ = ["check_threads", "max_threads", "simulate_many"]

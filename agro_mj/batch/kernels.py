@@ -24,14 +24,19 @@ index: a minute of compiling for the analytic plant, many for the multibody one.
 
 from __future__ import annotations
 
+import threading
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numba import njit, prange, typed
 from numba.core.errors import NumbaPendingDeprecationWarning
 
 from agro_mj.driver import PackedDriver
+from agro_mj.plants.libmujoco import mujoco_timer_off
 from agro_mj.plants.loop_contract import LoopArgs, plant_advance, plant_observe
 from agro_mj.run.loop import plant_rows
 
@@ -85,6 +90,32 @@ def robot_list(items: list):
     for robot in items[1:]:
         _append(out, robot)
     return out
+
+
+LAUNCH = threading.Lock()
+"""Held for every batched call: numba's ``workqueue`` layer (the fork-safe fallback,
+`agro_mj.batch.threading_layer`) aborts the process when two Python threads launch parallel
+kernels at once, and the thread count and chunk size are the process's; so calls from threads
+(an executor's, a learner's) take turns, each with all its numba threads."""
+
+
+@contextmanager
+def launch(threads: int) -> Iterator[None]:
+    """The settings of one batched call: its turn (`LAUNCH`), ``threads`` numba threads,
+    robots handed out one at a time (``parallel_chunksize`` 1: a thread that finishes its
+    robot, or runs on a faster core, takes the next, so a call lasts its work over the
+    threads, not its slowest thread's even share) and MuJoCo's timer off; the process's
+    settings are restored after it."""
+    with LAUNCH:
+        saved_threads = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        saved_chunk = numba.set_parallel_chunksize(1)
+        try:
+            with mujoco_timer_off():
+                yield
+        finally:
+            numba.set_parallel_chunksize(saved_chunk)
+            numba.set_num_threads(saved_threads)
 
 
 def quietly(kernel, *args) -> None:

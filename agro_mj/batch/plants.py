@@ -17,10 +17,8 @@ import numba
 import numpy as np
 from numba import njit
 
-from agro_mj.batch.kernels import quietly, robot_list, steps_batch
-from agro_mj.batch.runner import LAUNCH
+from agro_mj.batch.kernels import launch, quietly, robot_list, steps_batch
 from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER
-from agro_mj.plants.libmujoco import mujoco_timer_off
 
 
 def step_args(plant) -> tuple | None:
@@ -87,19 +85,13 @@ class PlantBatch:
         if self._cmds is not None:
             set_commands(self._cmds, self._compiled, steer, speed, mode, which)
         t0 = [data.time for data in self._datas]
-        with LAUNCH:
-            saved = numba.get_num_threads()
-            numba.set_num_threads(self.threads)
-            try:
-                with mujoco_timer_off():
-                    for _, members, robots in self.calls:
-                        active = which[members]
-                        if active.any():
-                            out = np.zeros(len(members), dtype=np.int64)
-                            quietly(steps_batch, robots, n, active, out)
-                            done[members] = out
-            finally:
-                numba.set_num_threads(saved)
+        with launch(self.threads):
+            for _, members, robots in self.calls:
+                active = which[members]
+                if active.any():
+                    out = np.zeros(len(members), dtype=np.int64)
+                    quietly(steps_batch, robots, n, active, out)
+                    done[members] = out
         for j in self.alone:
             if which[j]:
                 done[j] = self.plants[j].advance(n, steer[j], speed[j], mode)

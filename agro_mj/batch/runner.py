@@ -20,27 +20,20 @@ an idle plant of its kind back in its freshly built state instead of building on
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Mapping, Sequence
 
 import numba
 import numpy as np
 
-from agro_mj.batch.kernels import Robot, quietly, robot_list, rows_batch
+from agro_mj.batch.kernels import Robot, launch, quietly, robot_list, rows_batch
 from agro_mj.batch.plant_pool import PlantPool
 from agro_mj.checks import InputError, number
-from agro_mj.plants.libmujoco import mujoco_timer_off
 from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import RunDescription, describe
 from agro_mj.run.loop import after_rows
 from agro_mj.run.result import Result
 from agro_mj.run.simulation import SimulationError, checked
 from agro_mj.run.stepper import RunStepper
-
-LAUNCH = threading.Lock()
-"""Held for every batched call: numba's fork-safe workqueue layer (`agro_mj.batch`) aborts the
-process when two Python threads launch parallel kernels at once, so calls from threads (an
-executor's, a learner's) take turns, each with all its numba threads."""
 
 SETTLED_STARTS = SettledStarts()
 """The settled starts of this process's batched runs (the latest 64; `agro_mj.simulate` alone
@@ -175,15 +168,7 @@ def _call(kernel, members: list, threads: int) -> None:
         floats[j] = rate, t_offset, x_rear
     out = np.zeros((len(members), 4), dtype=np.int64)
     robots = robot_list([robot for _, robot in members])
-    with LAUNCH:
-        saved_threads = numba.get_num_threads()
-        numba.set_num_threads(min(threads, len(members)))
-        saved_chunk = numba.set_parallel_chunksize(1)
-        try:
-            with mujoco_timer_off():
-                quietly(kernel, robots, ints, floats, out)
-        finally:
-            numba.set_parallel_chunksize(saved_chunk)
-            numba.set_num_threads(saved_threads)
+    with launch(min(threads, len(members))):
+        quietly(kernel, robots, ints, floats, out)
     for (s, _), (i, k_next, stop, done) in zip(members, out.tolist()):
         s.take_rows(*after_rows(s.plant, i, k_next, stop, done, s.run.substeps, s.status))
