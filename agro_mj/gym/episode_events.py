@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from agro_mj.constants import WHEELS
 from agro_mj.plants.layout import PLANT_COLUMNS, PS_BOGGED
@@ -145,31 +146,24 @@ class EpisodesEvents:
         at ``t`` [s] with the command held after it (``mode``: one for all, or one each)."""
         if (self._n[idx] == self._rows.shape[1]).any():
             self._grow()
-        block = np.empty((len(idx), len(NAMES)))
-        block[:, 0] = t
-        block[:, 1:1 + rows.shape[1]] = rows
-        block[:, -3], block[:, -2], block[:, -1] = speed_cmd, steer_cmd, mode
-        pos = self._n[idx]
+        modes = np.full(len(idx), mode, dtype=float) if np.ndim(mode) == 0 else np.asarray(mode, dtype=float)
         pose = np.empty((3, len(idx), 2))  # (x, y, yaw) of each episode's newest row and the new one
         pose[:, :, 0] = self._pose[:, idx]
-        pose[:, :, 1] = block[:, _POSE].T
+        pos = self._n[idx]
+        _log_rows(self._rows, self._track, self._n, idx, t, rows, speed_cmd, steer_cmd, modes, _TRACKED, _POSE,
+                  pose[:, :, 1])
         self._track[-1, idx, pos - 1] = events.forward_travel(*pose)[:, 0]
         self._pose[:, idx] = pose[:, :, 1]
-        self._rows[idx, pos] = block
-        self._track[:-1, idx, pos] = block[:, _TRACKED].T
-        self._track[-1, idx, pos] = 0.0
-        self._n[idx] += 1
 
     def first(self, idx: np.ndarray) -> list:
         """The first terminal event (or None) of each episode in ``idx``, as `EpisodeEvents.first`."""
         if not len(idx):
             return []
         n = self._n[idx]
-        newest = np.maximum(n[:, None] + np.arange(-2, 0), 0)  # the two newest rows' numbers
-        last = events.Rows(self._rows[idx[:, None, None], newest[:, :, None], _LAST], LAST_COLUMNS)
-        back = np.maximum(n[:, None] + np.arange(-self._span, 0), 0)  # the window's row numbers
-        track = self._track[:, idx[:, None], back]  # (columns, episodes, rows)
-        track[-1, :, :-1][back[:, 1:] == back[:, :-1]] = 0.0  # a repeated first row: no travel to itself
+        last = np.empty((len(idx), 2, len(_LAST)))
+        track = np.empty((len(WINDOW_COLUMNS), len(idx), self._span))  # (columns, episodes, rows)
+        _gather(self._rows, self._track, self._n, idx, _LAST, last, track)
+        last = events.Rows(last, LAST_COLUMNS)
         window = events.Rows(track.transpose(1, 2, 0), WINDOW_COLUMNS)  # each column one contiguous block
         episodes = idx.tolist()
         kernel = np.array([self._kernel[i] is not None for i in episodes], dtype=bool)
@@ -186,3 +180,45 @@ class EpisodesEvents:
     def _grow(self) -> None:
         self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)
         self._track = np.concatenate([self._track, np.zeros_like(self._track)], axis=2)
+
+
+@njit(cache=True)
+def _log_rows(rows, track, n, idx, t, plant_rows, speed_cmd, steer_cmd, modes, tracked, pose_columns, new_pose):
+    """`EpisodesEvents.log`'s copies: episode ``idx[k]``'s new row (``t[k]`` [s], ``plant_rows[k]``,
+    its commands) after its newest in ``rows``, its `_TRACKED` columns into ``track`` (the
+    travel from it 0), its (x, y, yaw) into ``new_pose[:, k]``; its row count ``n`` + 1."""
+    width = plant_rows.shape[1]
+    for k in range(idx.size):
+        i = idx[k]
+        p = n[i]
+        row = rows[i, p]
+        row[0] = t[k]
+        row[1:1 + width] = plant_rows[k]
+        row[-3], row[-2], row[-1] = speed_cmd[k], steer_cmd[k], modes[k]
+        for c in range(tracked.size):
+            track[c, i, p] = row[tracked[c]]
+        track[-1, i, p] = 0.0
+        for c in range(3):
+            new_pose[c, k] = row[pose_columns[c]]
+        n[i] = p + 1
+
+
+@njit(cache=True)
+def _gather(rows, track, n, idx, last_columns, last, window):
+    """`EpisodesEvents.first`'s screen input: episode ``idx[k]``'s two newest rows (``last[k]``,
+    `LAST_COLUMNS`) and the window of its newest rows (``window[:, k]``, `WINDOW_COLUMNS`): a
+    window longer than the episode repeats its first row, with no travel from it to itself."""
+    span = window.shape[2]
+    for k in range(idx.size):
+        i = idx[k]
+        m = n[i]
+        for r in range(2):
+            row = max(m - 2 + r, 0)
+            for c in range(last_columns.size):
+                last[k, r, c] = rows[i, row, last_columns[c]]
+        for r in range(span):
+            row = max(m - span + r, 0)
+            for c in range(track.shape[0]):
+                window[c, k, r] = track[c, i, row]
+            if r + 1 < span and max(m - span + r + 1, 0) == row:
+                window[-1, k, r] = 0.0

@@ -238,7 +238,7 @@ class PathFollowVectorEnv(VectorEnv):
         reset gave one a new plant: `_restart`)."""
         if self._batch is None:
             plants = [env.plant for env in self.envs]
-            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants)
+            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants, self.threads)
         return self._batch, self._rows_call
 
     def close_extras(self, **kwargs) -> None:

@@ -1,5 +1,5 @@
 """The vectorised environment's compiled calls (`agro_mj.gym.vector`): every environment's plant
-row and observation in one call per kind of plant (`PlantRows`), and every environment's
+row and observation in one parallel call per kind of plant (`PlantRows`), and every environment's
 reward and training end in one call (`step_outcomes`), by the single environment's own
 functions (`agro_mj.gym.tracking.observation`, `agro_mj.gym.outcome`)."""
 
@@ -7,26 +7,26 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-from agro_mj.batch.kernels import robot_list
+from agro_mj.batch.kernels import launch, robot_list
 from agro_mj.driver import speed_at
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True, nogil=True)
 def observe_plants(robots, members, active, points, arc, profile, t, bound, hints, rows, obs, s, masks):
     """Plant ``members[m]`` of one kind (``robots[m]``: its observation row, as the period's
     `agro_mj.batch.plants.PlantBatch.advance` left it, and its status), if ``active``: its row
     into ``rows``, its observation at time ``t`` [s] (``profile`` the speed profile's table)
     into ``obs``, the arc length into ``s`` (``hints`` updated) and its bogged-wheel mask into
-    ``masks``."""
-    for m in range(members.size):
+    ``masks``; plants on numba's threads (each writes only its own entries)."""
+    for m in prange(members.size):
         j = members[m]
         if active[j]:
-            row, status = robots[m]
+            row, status = robots[np.int64(m)]
             rows[j, :] = row
             s[j], hints[j] = observation(row, points, arc, hints[j], speed_at(profile, t[j]), bound, obs[j])
             masks[j] = status[PS_BOGGED]
@@ -49,11 +49,12 @@ def step_outcomes(active, obs, ds, t, profile, control_hz, a0, last_a0, weights,
 class PlantRows:
     """The observation calls of a fixed list of plants, after their period's
     `agro_mj.batch.plants.PlantBatch.advance` (which wrote the compiled plants' rows): one
-    `observe_plants` per kind of compiled plant, Python for the plants without compiled kernels
-    (the analytic plant's ODE integrators). Build a new one when a plant is replaced."""
+    `observe_plants` per kind of compiled plant on ``threads`` numba threads, Python for the
+    plants without compiled kernels (the analytic plant's ODE integrators). Build a new one when
+    a plant is replaced."""
 
-    def __init__(self, plants: list):
-        self.plants = list(plants)
+    def __init__(self, plants: list, threads: int):
+        self.plants, self.threads = list(plants), threads
         groups: dict = {}
         self.alone: list[int] = []
         for j, plant in enumerate(self.plants):
@@ -69,8 +70,10 @@ class PlantRows:
 
     def observe(self, active, path, profile, t, bound, hints, rows, obs, s, masks) -> None:
         """`observe_plants` of every active plant (its arrays indexed by plant)."""
-        for members, robots in self.calls:
-            observe_plants(robots, members, active, path.points, path.s, profile, t, bound, hints, rows, obs, s, masks)
+        with launch(self.threads):
+            for members, robots in self.calls:
+                observe_plants(robots, members, active, path.points, path.s, profile, t, bound, hints, rows, obs, s,
+                               masks)
         for j in self.alone:
             if active[j]:
                 plant = self.plants[j]

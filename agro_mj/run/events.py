@@ -359,7 +359,7 @@ def forward_travel(x, y, yaw) -> np.ndarray:
     """The travel [m] forward along the heading from each row to the next, along the last axis
     (a robot dragged backward makes no progress; not finite: 0)."""
     forward = np.diff(x, axis=-1) * np.cos(yaw[..., :-1]) + np.diff(y, axis=-1) * np.sin(yaw[..., :-1])
-    return np.nan_to_num(forward)
+    return forward if np.isfinite(forward).all() else np.nan_to_num(forward)
 
 
 def _no_progress(table, window: float, fraction: float, speed: float | None = None,
