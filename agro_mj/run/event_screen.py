@@ -26,6 +26,7 @@ each measured test has a `MARGIN` of slack (a wider screen, never a missed event
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from agro_mj.constants import WHEELS
 from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
@@ -106,15 +107,36 @@ def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
     """Driving over the `STUCK_TIME` before one of the two newest rows with a travel forward
     below `STUCK_SPEED` x its length (+ `MARGIN`); a window that does not reach back
     `STUCK_TIME` flags its episode unless it starts at the episode's first row."""
-    t = window["t"]
+    out = np.zeros(len(complete), dtype=bool)
+    _stuck_windows(window["t"], window["travel"], driving_rows(window), complete, STUCK_TIME, STUCK_SPEED, MARGIN,
+                   out)
+    return out
+
+
+@njit(cache=True)
+def _stuck_windows(t, travel, driving, complete, stuck_time, stuck_speed, margin, out):
+    """`_stuck` of each episode e (row r of its window: time ``t[e, r]`` [s], forward travel to
+    the next row ``travel[e, r]`` [m], ``driving[e, r]``): the distance covered summed from
+    the window's first row in order, for each of the two newest rows q the last row up to it
+    not driving and the last row at least ``stuck_time`` before it, j."""
     episodes, n = t.shape
-    covered = np.zeros((episodes, n))
-    np.cumsum(window["travel"][:, :-1], axis=1, out=covered[:, 1:])
-    stops = np.where(driving_rows(window), -1, np.arange(n))
-    last_stop = np.maximum.accumulate(stops, axis=1)[:, -2:]  # the last row not driving up to each of the two
-    newest = t[:, -2:]
-    j = (t[:, None, :] <= (newest - STUCK_TIME)[:, :, None]).sum(axis=2) - 1  # the rows STUCK_TIME before them
-    back = np.maximum(j, 0)
-    rows = np.arange(episodes)[:, None]
-    slow = covered[:, -2:] - covered[rows, back] < STUCK_SPEED * (newest - t[rows, back]) + MARGIN
-    return np.where(j >= 0, (last_stop < j) & slow, ~complete[:, None]).any(axis=1)
+    covered = np.empty(n)
+    for e in range(episodes):
+        covered[0] = 0.0
+        for r in range(1, n):
+            covered[r] = covered[r - 1] + travel[e, r - 1]
+        for q in range(n - 2, n):
+            last_stop = -1
+            for r in range(q + 1):
+                if not driving[e, r]:
+                    last_stop = r
+            before = t[e, q] - stuck_time
+            j = -1
+            for r in range(n):
+                if t[e, r] <= before:
+                    j += 1
+            if j >= 0:
+                slow = covered[q] - covered[j] < stuck_speed * (t[e, q] - t[e, j]) + margin
+                out[e] |= last_stop < j and slow
+            else:
+                out[e] |= not complete[e]

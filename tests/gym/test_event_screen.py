@@ -177,3 +177,43 @@ def test_vector_episodes_end_by_each_terminal_event_as_the_single_environments(k
     assert ended.all()
     vec.close()
     sync.close()
+
+
+def _stuck_by_arrays(t, travel, driving, complete):
+    """The stuck screen written with whole-array NumPy operations (the form it had before it
+    was compiled): the reference for `agro_mj.run.event_screen._stuck`."""
+    from agro_mj.run.event_screen import MARGIN
+
+    episodes, n = t.shape
+    covered = np.zeros((episodes, n))
+    np.cumsum(travel[:, :-1], axis=1, out=covered[:, 1:])
+    last_stop = np.maximum.accumulate(np.where(driving, -1, np.arange(n)), axis=1)[:, -2:]
+    newest = t[:, -2:]
+    j = (t[:, None, :] <= (newest - E.STUCK_TIME)[:, :, None]).sum(axis=2) - 1
+    back = np.maximum(j, 0)
+    rows = np.arange(episodes)[:, None]
+    slow = covered[:, -2:] - covered[rows, back] < E.STUCK_SPEED * (newest - t[rows, back]) + MARGIN
+    return np.where(j >= 0, (last_stop < j) & slow, ~complete[:, None]).any(axis=1)
+
+
+def test_the_compiled_stuck_screen_equals_its_array_form():
+    """Random windows: times from a start that may not reach back `STUCK_TIME`, repeated
+    first rows, travels around the stuck threshold (some NaN), driving with gaps."""
+    from agro_mj.run.event_screen import WINDOW_COLUMNS, _stuck
+
+    rng = np.random.default_rng(7)
+    span = math.ceil(E.STUCK_TIME * RATE) + 3
+    episodes = 400
+    start = rng.integers(-span // 2, span, episodes)  # row number of the window's first row
+    t = np.maximum(start[:, None] + np.arange(span), 0) / RATE
+    travel = rng.choice([0.0, 0.5, 1.0, 2.0], (episodes, span)) * E.STUCK_SPEED / RATE
+    travel[rng.random((episodes, span)) < 0.01] = np.nan
+    travel[:, -1] = 0.0
+    speed_cmd = np.where(rng.random((episodes, span)) < 0.03, 0.0, 1.0)
+    mode = np.full((episodes, span), float(MODE_DRIVE))
+    data = {"t": t, "mode": mode, "speed_cmd": speed_cmd, "travel": travel}
+    window = E.Rows(np.stack([data[c] for c in WINDOW_COLUMNS], axis=-1), WINDOW_COLUMNS)
+    complete = start <= 0
+    expected = _stuck_by_arrays(t, travel, E.driving_rows(window), complete)
+    assert 0 < expected.sum() < episodes
+    np.testing.assert_array_equal(_stuck(window, complete), expected)
