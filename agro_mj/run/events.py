@@ -211,7 +211,7 @@ def sunk_rows(table) -> np.ndarray:
     looks whether the chassis box rests on the ground."""
     with np.errstate(invalid="ignore"):
         loaded = (table.wheels("fz") <= 0.0).sum(axis=-1) <= 1
-    return loaded & (np.nan_to_num(table.wheels("sinkage")).max(axis=-1) > 0.0)
+        return loaded & (table.wheels("sinkage") > 0.0).any(axis=-1)  # NaN: not in the soil
 
 
 def bogged(table, vehicle, heightfield, kernel_bogged=None) -> Event | None:
