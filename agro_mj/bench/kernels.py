@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from numba import njit, types
+from numba import njit, prange, types
 
 from agro_mj.driver import drive
 from agro_mj.physics import contact as K
@@ -109,3 +109,16 @@ def mujoco_contact_rows(pm, pd, qpos, qvel, xipos, xmat, ctrl, ids, cp, cs, moto
                     ctrl[act_drive[w]] = motor[w]
                 ctrl[act_brake[w]] = brakes[w]
             _mj_step(pm, pd)
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def arithmetic_batch(out, n):
+    """``out.size`` items of ``n`` chained ``atan`` evaluations each, on numba's threads: no
+    memory traffic and no serial part, so its thread scaling is the machine's own ceiling for a
+    batched call's (`agro_mj.bench.vector_env`)."""
+    for j in prange(out.size):
+        acc = 0.0
+        x = 1e-3 * (j + 1)
+        for _ in range(n):
+            acc += math.atan(x + 1e-9 * acc)
+        out[j] = acc

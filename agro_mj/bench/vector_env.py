@@ -18,14 +18,29 @@ def bench_vector_env(quick: bool = False) -> dict:
     multibody plant); and vector_env_over_gym (_multibody): the vector's rate over the single environment's
     (``gym_steps_per_s``' loop), timed in the same interleaved rounds. Targets:
     vector_env_over_gym at least 2.2, vector_env_scaling_2 at least 1.8. Best of 3 (quick: 1)
-    rounds of 40 (quick: 10) vector steps and 2000 (quick: 400) single steps."""
+    rounds of 40 (quick: 10) vector steps and 2000 (quick: 400) single steps. And
+    prange_scaling_2, the machine's own ceiling for vector_env_scaling_2 in the same rounds: a
+    batched call of pure arithmetic (`agro_mj.bench.kernels.arithmetic_batch`, 64 items, each
+    about 1/64 of the analytic vector's 1-thread step) on 2 threads over 1, its items handed
+    out one at a time as the vector's robots are (`agro_mj.batch.kernels.launch`)."""
     import gymnasium
+    import numpy as np
 
     import agro_mj.gym  # noqa: F401  (registers the environment)
+    from agro_mj.batch.kernels import launch
+    from agro_mj.bench.kernels import arithmetic_batch
     from agro_mj.bench.timing import best, interleaved, ratio
 
     n_envs, vec_steps, single_steps, rounds = (16, 10, 400, 1) if quick else (64, 40, 2000, 3)
     cases, out = {}, {}
+    items, chain = np.zeros(64), 4000 if quick else 14000
+
+    def run_arithmetic(threads):
+        with launch(threads):
+            for _ in range(vec_steps):
+                arithmetic_batch(items, chain)
+
+    cases["arith1"], cases["arith2"] = (lambda: run_arithmetic(1)), (lambda: run_arithmetic(2))
     for model in ("analytic", "multibody"):
         single = gymnasium.make("agro_mj/PathFollow-v0", model=model)
         act = preview_policy(single)
@@ -55,4 +70,5 @@ def bench_vector_env(quick: bool = False) -> dict:
         # (n_envs vec_steps / t_vec) / (single_steps / t_single), the median of the rounds' ratios
         out[f"vector_env_over_gym{suffix}"] = round(ratio(times, f"single_{model}", f"vec2_{model}")
                                                     * n_envs * vec_steps / single_steps, 2)
+    out["prange_scaling_2"] = round(ratio(times, "arith1", "arith2"), 2)
     return out
