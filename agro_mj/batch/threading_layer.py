@@ -13,7 +13,8 @@ scaled 1.7-1.9x from 1 thread to 2 against 1.3-1.6x. The ``tbb`` package (oneTBB
 dependency on the machines it has wheels for; its wheel puts ``libtbb.so.12`` in the
 environment's ``lib`` folder, where numba's TBB layer does not look unless the library is
 already loaded, so `prefer_tbb` loads it from there first. Where TBB is missing numba falls
-back to ``workqueue``: everything works, slower.
+back to ``workqueue``: everything works, slower. (PyPI's ``tbb`` wheels carry Intel's Simplified
+Software License: free to use and redistribute unmodified.)
 """
 
 from __future__ import annotations
