@@ -37,7 +37,7 @@ from numba.core.errors import NumbaPendingDeprecationWarning
 
 from agro_mj.driver import PackedDriver
 from agro_mj.plants.libmujoco import mujoco_timer_off
-from agro_mj.plants.loop_contract import LoopArgs, plant_advance, plant_observe
+from agro_mj.plants.loop_contract import LoopArgs
 from agro_mj.run.loop import plant_rows
 
 
@@ -123,16 +123,3 @@ def quietly(kernel, *args) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)
         kernel(*args)
-
-
-@njit(cache=True, parallel=True, nogil=True)
-def steps_batch(kernels, n, active, done):
-    """One control period (``n`` physics steps) of every active plant, then its observation
-    row at the state after them (`plant_observe`, what the caller observes next, on the
-    robot's own thread); ``kernels[j]``: plant j's kernel bundle
-    (`agro_mj.plants.loop_contract.LoopArgs.kernel`), ``done[j]``: the steps it did."""
-    for j in prange(done.shape[0]):
-        if active[j]:
-            kernel = kernels[np.int64(j)]
-            done[j] = plant_advance(n, kernel)
-            plant_observe(kernel)

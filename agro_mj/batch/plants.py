@@ -3,9 +3,10 @@ vectorised Gymnasium environment's physics.
 
 Each plant's command is set as `agro_mj.plants.base.TyreSoilPlant.advance` sets it (all in
 one compiled call, `set_commands`), the physics steps of all plants whose kernels have the
-same numba types run in one call of `agro_mj.batch.kernels` (`steps_batch`, which then
-writes each plant's observation row, `plant.observe()`'s, on the same thread), and each plant
-then gets what ``advance`` does after its steps: a multibody plant's MuJoCo warning check
+same numba types run in one call of the caller's `Period` kernel (a numba ``prange`` over the
+plants: each plant's steps, its observation row, `plant.observe()`'s, and what the caller
+does with it, on the plant's thread), and each plant then gets what ``advance`` does after its
+steps: a multibody plant's MuJoCo warning check
 (``check_warnings``, for the plants whose warning counts `warned` finds set: it returns the
 steps done unchanged for the others) and the ruts' dirty flag. Plants without a compiled
 integrator (the analytic plant's ODE integrators) advance one by one.
@@ -13,19 +14,38 @@ integrator (the analytic plant's ODE integrators) advance one by one.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import NamedTuple
+
 import numba
 import numpy as np
 from numba import njit
 
-from agro_mj.batch.kernels import launch, quietly, robot_list, steps_batch
+from agro_mj.batch.kernels import launch, quietly, robot_list
 from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER
 
 
+class Period(NamedTuple):
+    """What a batched period runs for each plant j, after its command is set."""
+
+    kernel: Callable
+    """``kernel(robots, members, n, active, done, states)``, compiled, parallel over m: if
+    ``active[m]``, plant j = ``members[m]`` (``robots[m]``, `step_args`) advances n steps
+    (`agro_mj.plants.loop_contract.plant_advance`, the steps done into ``done[m]``), writes its
+    observation row (`plant_observe`) and calls ``after(j, row, status, states[0])``
+    (``states``: a typed list of the one ``state``, as a parallel kernel takes no tuple of
+    mixed types)."""
+    after: Callable
+    """``after(j, row, status, state)``, compiled: what follows plant j's period, from its
+    observation row and its ``PS_*`` status (called from Python for the plants without a
+    compiled integrator)."""
+
+
 def step_args(plant) -> tuple | None:
-    """A plant's kernel bundle for `steps_batch` (`agro_mj.plants.loop_contract.LoopArgs.kernel`),
-    or None (no compiled integrator)."""
+    """A plant's robot for a `Period` kernel: (kernel bundle (`agro_mj.plants.loop_contract.
+    LoopArgs.kernel`), observation row, status), or None (no compiled integrator)."""
     args = plant.loop_args()
-    return None if args is None else args.kernel
+    return None if args is None else (args.kernel, args.obs, plant.status)
 
 
 @njit(cache=True)
@@ -78,23 +98,28 @@ class PlantBatch:
         self._datas = [self.plants[j].data for j in self._multibody]  # their MjData (the time before a period)
         self._rutted = [j for j in compiled if self.plants[j].ruts is not None]
 
-    def advance(self, n: int, steer: np.ndarray, speed: np.ndarray, mode: int, which: np.ndarray) -> np.ndarray:
+    def advance(self, n: int, steer: np.ndarray, speed: np.ndarray, mode: int, which: np.ndarray, period: Period,
+                state) -> np.ndarray:
         """n physics steps of every plant j with ``which[j]``, commanded by (``steer[j]`` [rad],
-        ``speed[j]`` [m/s], ``mode``); returns the steps each did (0 for the others)."""
+        ``speed[j]`` [m/s], ``mode``), each followed by ``period.after`` with ``state``;
+        returns the steps each did (0 for the others)."""
         done = np.zeros(len(self.plants), dtype=np.int64)
         if self._cmds is not None:
             set_commands(self._cmds, self._compiled, steer, speed, mode, which)
         t0 = [data.time for data in self._datas]
+        states = robot_list([state]) if self.calls else None
         with launch(self.threads):
             for _, members, robots in self.calls:
                 active = which[members]
                 if active.any():
                     out = np.zeros(len(members), dtype=np.int64)
-                    quietly(steps_batch, robots, n, active, out)
+                    quietly(period.kernel, robots, members, n, active, out, states)
                     done[members] = out
         for j in self.alone:
             if which[j]:
-                done[j] = self.plants[j].advance(n, steer[j], speed[j], mode)
+                plant = self.plants[j]
+                done[j] = plant.advance(n, steer[j], speed[j], mode)
+                period.after(j, plant.observe(), plant.status, state)
         if self._counts is not None:
             flags = np.zeros(self._multibody.size, dtype=np.bool_)
             warned(self._counts, self._multibody, which, flags)

@@ -4,8 +4,9 @@ logs them, and `agro_mj.run.events` run over them after every step, so that ``ro
 mean in a run (the same rules, the same names).
 
 `EpisodeEvents` keeps one episode (the single environment); `EpisodesEvents` the episodes of
-a vectorised environment in one array, logged for all at once, where `agro_mj.run.event_screen`
-picks the few episodes whose newest rows may hold an event and ``detect`` runs for those only.
+a vectorised environment in one array, where `agro_mj.run.event_screen` picks the few episodes
+whose newest rows may hold an event, each whenever its newest row changes, and ``detect`` runs
+for those only.
 An episode's newest row holds the command of the period before it until `command` replaces
 it with the next one.
 """
@@ -20,7 +21,8 @@ from numba import njit
 from agro_mj.constants import WHEELS
 from agro_mj.plants.layout import PLANT_COLUMNS, PS_BOGGED
 from agro_mj.run import events
-from agro_mj.run.event_screen import LAST_COLUMNS, WINDOW_COLUMNS, edge_extent, screen
+from agro_mj.run.event_screen import (LAST_COLUMNS, N_CONSTANTS, WINDOW_COLUMNS, resting, screen_constants,
+                                      screen_episode)
 from agro_mj.run.result import Event
 
 NAMES = ("t", *PLANT_COLUMNS, "speed_cmd", "steer_cmd", "mode")
@@ -97,18 +99,38 @@ class EpisodesEvents:
     (`first`), screened (module docstring). ``rate``: rows per second [Hz] (the window of the
     ``stuck`` screen); ``rows``: rows kept per episode before the array grows. The stuck
     screen's `WINDOW_COLUMNS` are kept apart, (columns, N, rows), each episode's a contiguous
-    run per column, the forward travel to the next row computed once, when that row is logged."""
+    run per column, the forward travel to the next row computed once, when that row is logged;
+    the screen's input of each episode (its two newest rows, its window) is gathered and
+    screened (`agro_mj.run.event_screen.screen_episode`) whenever its newest row changes. The
+    compiled functions `command_episode`, `log_episode` and `gather_episode` write one episode
+    of `arrays` (the vectorised environment calls them on the robot's thread, after its
+    physics)."""
 
     def __init__(self, n: int, rate: float, rows: int):
         self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
         self._track = np.zeros((len(WINDOW_COLUMNS), n, self._rows.shape[1]))
         self._pose = np.zeros((3, n))  # (x, y, yaw) of each episode's newest row
         self._n = np.zeros(n, dtype=np.int64)
-        self._span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
+        span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
+        self._last = np.zeros((n, 2, len(_LAST)))  # each episode's two newest rows (LAST_COLUMNS)
+        self._window = np.zeros((n, len(WINDOW_COLUMNS), span))  # its window (WINDOW_COLUMNS, rows)
+        self._constants = np.zeros((n, N_CONSTANTS))  # its screen_constants
+        self._flags = np.zeros(n, dtype=bool)  # its screen_episode
+        self._sunk = np.zeros((n, 2), dtype=bool)  # its two newest rows sunk (screen_episode)
         self.runs: list = [None] * n
-        self._extents = np.zeros((n, 4))
         self._kernel: list = [None] * n
         self._ended = np.zeros(n, dtype=bool)  # a terminal event found: detect on every later check
+
+    def arrays(self) -> tuple:
+        """(rows, track, pose, row counts, last rows, windows, screen constants, screen flags,
+        sunk rows): the arrays the compiled functions write (new ones after `reserve` grew them)."""
+        return (self._rows, self._track, self._pose, self._n, self._last, self._window, self._constants, self._flags,
+                self._sunk)
+
+    def reserve(self, idx: np.ndarray) -> None:
+        """Room for one more row of each episode in ``idx``."""
+        if (self._n[idx] == self._rows.shape[1]).any():
+            self._grow()
 
     def restart(self, i: int, episode: EpisodeEvents) -> None:
         """Episode i starts again as ``episode`` (a single environment's, just reset) has."""
@@ -123,15 +145,17 @@ class EpisodesEvents:
         self._n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
-            self._extents[i] = edge_extent(episode.run.terrain)
+            self._constants[i] = screen_constants(episode.run.vehicle, episode.run.terrain)
+        gather_episode(i, *self.arrays())
         self._kernel[i] = episode.kernel_bogged
         self._ended[i] = False
 
     def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode) -> None:
-        """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`)."""
-        pos = self._n[idx] - 1
-        self._rows[idx, pos, -3], self._rows[idx, pos, -2], self._rows[idx, pos, -1] = speed_cmd, steer_cmd, mode
-        self._track[_MODE, idx, pos], self._track[_SPEED_CMD, idx, pos] = mode, speed_cmd
+        """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`;
+        ``mode``: one for all, or one each)."""
+        modes = np.broadcast_to(np.asarray(mode, dtype=float), idx.shape)
+        for k, i in enumerate(idx.tolist()):
+            command_episode(i, speed_cmd[k], steer_cmd[k], modes[k], *self.arrays())
 
     def plant_status(self, idx: np.ndarray, t: np.ndarray, masks: np.ndarray) -> None:
         """The plants' bogged-wheel masks after a period ending at ``t`` [s] (`EpisodeEvents.plant_status`)."""
@@ -144,32 +168,24 @@ class EpisodesEvents:
             mode) -> None:
         """Add each episode in ``idx`` (each with a row already, from `restart`) its row observed
         at ``t`` [s] with the command held after it (``mode``: one for all, or one each)."""
-        if (self._n[idx] == self._rows.shape[1]).any():
-            self._grow()
-        modes = np.full(len(idx), mode, dtype=float) if np.ndim(mode) == 0 else np.asarray(mode, dtype=float)
-        pose = np.empty((3, len(idx), 2))  # (x, y, yaw) of each episode's newest row and the new one
-        pose[:, :, 0] = self._pose[:, idx]
-        pos = self._n[idx]
-        _log_rows(self._rows, self._track, self._n, idx, t, rows, speed_cmd, steer_cmd, modes, _TRACKED, _POSE,
-                  pose[:, :, 1])
-        self._track[-1, idx, pos - 1] = events.forward_travel(*pose)[:, 0]
-        self._pose[:, idx] = pose[:, :, 1]
+        self.reserve(idx)
+        modes = np.broadcast_to(np.asarray(mode, dtype=float), idx.shape)
+        for k, i in enumerate(idx.tolist()):
+            log_episode(i, t[k], rows[k], speed_cmd[k], steer_cmd[k], modes[k], *self.arrays())
 
     def first(self, idx: np.ndarray) -> list:
         """The first terminal event (or None) of each episode in ``idx``, as `EpisodeEvents.first`."""
         if not len(idx):
             return []
-        n = self._n[idx]
-        last = np.empty((len(idx), 2, len(_LAST)))
-        track = np.empty((len(WINDOW_COLUMNS), len(idx), self._span))  # (columns, episodes, rows)
-        _gather(self._rows, self._track, self._n, idx, _LAST, last, track)
-        last = events.Rows(last, LAST_COLUMNS)
-        window = events.Rows(track.transpose(1, 2, 0), WINDOW_COLUMNS)  # each column one contiguous block
         episodes = idx.tolist()
         kernel = np.array([self._kernel[i] is not None for i in episodes], dtype=bool)
         runs = [self.runs[i] for i in episodes]
-        flags = screen(last, window, n <= self._span, runs[0].vehicle, [r.terrain for r in runs],
-                       self._extents[idx], kernel) | self._ended[idx]
+        flags = self._flags[idx] | kernel | self._ended[idx]
+        sunk = self._sunk[idx] & ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
+        if sunk.any():
+            last = events.Rows(self._last[idx], LAST_COLUMNS)
+            flags |= resting(last, sunk, runs[0].vehicle, [r.terrain for r in runs])
+        n = self._n[idx]
         found: list = [None] * len(idx)
         for k in np.flatnonzero(flags):
             i = idx[k]
@@ -183,42 +199,60 @@ class EpisodesEvents:
 
 
 @njit(cache=True)
-def _log_rows(rows, track, n, idx, t, plant_rows, speed_cmd, steer_cmd, modes, tracked, pose_columns, new_pose):
-    """`EpisodesEvents.log`'s copies: episode ``idx[k]``'s new row (``t[k]`` [s], ``plant_rows[k]``,
-    its commands) after its newest in ``rows``, its `_TRACKED` columns into ``track`` (the
-    travel from it 0), its (x, y, yaw) into ``new_pose[:, k]``; its row count ``n`` + 1."""
-    width = plant_rows.shape[1]
-    for k in range(idx.size):
-        i = idx[k]
-        p = n[i]
-        row = rows[i, p]
-        row[0] = t[k]
-        row[1:1 + width] = plant_rows[k]
-        row[-3], row[-2], row[-1] = speed_cmd[k], steer_cmd[k], modes[k]
-        for c in range(tracked.size):
-            track[c, i, p] = row[tracked[c]]
-        track[-1, i, p] = 0.0
-        for c in range(3):
-            new_pose[c, k] = row[pose_columns[c]]
-        n[i] = p + 1
+def command_episode(i, speed_cmd, steer_cmd, mode, rows, track, pose, n, last, window, constants, flags, sunk):
+    """`EpisodesEvents.command` of episode i (`EpisodesEvents.arrays`): `hold_command`, then
+    its screen gathered again."""
+    hold_command(i, speed_cmd, steer_cmd, mode, rows, track, n)
+    gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk)
 
 
 @njit(cache=True)
-def _gather(rows, track, n, idx, last_columns, last, window):
-    """`EpisodesEvents.first`'s screen input: episode ``idx[k]``'s two newest rows (``last[k]``,
-    `LAST_COLUMNS`) and the window of its newest rows (``window[:, k]``, `WINDOW_COLUMNS`): a
-    window longer than the episode repeats its first row, with no travel from it to itself."""
+def hold_command(i, speed_cmd, steer_cmd, mode, rows, track, n):
+    """The command (``speed_cmd`` [m/s], ``steer_cmd`` [rad], ``mode``) into episode i's newest
+    row, the one it holds after that row (its screen is stale until `gather_episode`)."""
+    p = n[i] - 1
+    rows[i, p, -3], rows[i, p, -2], rows[i, p, -1] = speed_cmd, steer_cmd, mode
+    track[_MODE, i, p], track[_SPEED_CMD, i, p] = mode, speed_cmd
+
+
+@njit(cache=True)
+def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, rows, track, pose, n, last, window, constants, flags,
+                sunk):
+    """`EpisodesEvents.log` of episode i (`EpisodesEvents.arrays`, room `reserve`d): its new row
+    (``t`` [s], ``plant_row``, the command held after it) after its newest, the `_TRACKED`
+    columns into ``track`` with the forward travel to it from the newest row (`forward_step`;
+    0 from the new one), its pose; its screen input gathered."""
+    p = n[i]
+    row = rows[i, p]
+    row[0] = t
+    row[1:1 + plant_row.size] = plant_row
+    row[-3], row[-2], row[-1] = speed_cmd, steer_cmd, mode
+    for c in range(_TRACKED.size):
+        track[c, i, p] = row[_TRACKED[c]]
+    track[-1, i, p] = 0.0
+    x, y, yaw = row[_POSE[0]], row[_POSE[1]], row[_POSE[2]]
+    track[-1, i, p - 1] = events.forward_step(pose[0, i], pose[1, i], pose[2, i], x, y)
+    pose[0, i], pose[1, i], pose[2, i] = x, y, yaw
+    n[i] = p + 1
+    gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk)
+
+
+@njit(cache=True)
+def gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk):
+    """Episode i's screen (`EpisodesEvents.arrays`): its two newest rows into ``last[i]``
+    (`LAST_COLUMNS`) and the window of its newest rows into ``window[i]`` (`WINDOW_COLUMNS`; a
+    window longer than the episode repeats its first row, with no travel from it to itself),
+    screened (`screen_episode`: ``flags[i]``, ``sunk[i]``)."""
+    m = n[i]
+    for r in range(2):
+        row = max(m - 2 + r, 0)
+        for c in range(_LAST.size):
+            last[i, r, c] = rows[i, row, _LAST[c]]
     span = window.shape[2]
-    for k in range(idx.size):
-        i = idx[k]
-        m = n[i]
-        for r in range(2):
-            row = max(m - 2 + r, 0)
-            for c in range(last_columns.size):
-                last[k, r, c] = rows[i, row, last_columns[c]]
-        for r in range(span):
-            row = max(m - span + r, 0)
-            for c in range(track.shape[0]):
-                window[c, k, r] = track[c, i, row]
-            if r + 1 < span and max(m - span + r + 1, 0) == row:
-                window[-1, k, r] = 0.0
+    for r in range(span):
+        row = max(m - span + r, 0)
+        for c in range(track.shape[0]):
+            window[i, c, r] = track[c, i, row]
+        if r + 1 < span and max(m - span + r + 1, 0) == row:
+            window[i, -1, r] = 0.0
+    flags[i] = screen_episode(last[i], window[i], m <= span, constants[i], sunk[i])

@@ -37,7 +37,7 @@ from agro_mj.constants import WHEELS
 from agro_mj.gym.episode_events import EpisodesEvents, bogged_wheels
 from agro_mj.gym.outcome import END_REASONS, NO_END
 from agro_mj.gym.path_follow import BOUND, ActionError, PathFollowEnv, checked_action
-from agro_mj.gym.vector_steps import PlantRows, step_outcomes
+from agro_mj.gym.vector_steps import PERIOD
 from agro_mj.physics.drivetrain import MODE_DRIVE
 from agro_mj.plants.layout import N_OBS, OBSERVATION_INDEX, PS_BOGGED
 
@@ -80,8 +80,9 @@ class PathFollowVectorEnv(VectorEnv):
         self.single_action_space, self.single_observation_space = first.action_space, first.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self._profile = np.ascontiguousarray(first.driver.speed_profile.table)
-        self._limits = np.array([first.tilt_limit, first.stall_limit, first.off_course])
+        limits = np.array([first.tilt_limit, first.stall_limit, first.off_course])
+        self._course = (first.path.points, first.path.s, np.ascontiguousarray(first.driver.speed_profile.table), BOUND,
+                        float(first.control_hz), first.reward_weights, float(first.s_end), limits, MODE_DRIVE)
         n = self.num_envs
         self._obs = np.zeros((n, *self.single_observation_space.shape), dtype=self.single_observation_space.dtype)
         self._rows = np.zeros((n, N_OBS))
@@ -93,7 +94,7 @@ class PathFollowVectorEnv(VectorEnv):
         self._episodes = EpisodesEvents(n, first.control_hz, first.max_time * first.control_hz + 2)
         self._autoreset = np.zeros(n, dtype=bool)
         self._steps = np.zeros(n, dtype=np.int64)
-        self._batch, self._rows_call = None, None
+        self._batch = None
 
     def reset(self, *, seed: int | list | None = None, options: dict | None = None):
         """Reset every environment: ``seed`` an int (environment i gets seed + i), a list of N
@@ -127,19 +128,14 @@ class PathFollowVectorEnv(VectorEnv):
         for i in np.flatnonzero(resetting):
             self._restart(i)
         idx = np.flatnonzero(moving)
-        self._episodes.command(idx, speed_cmd[idx], steer_cmd[idx], MODE_DRIVE)
-        batch, rows_call = self._plants()
-        done = batch.advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving)
         self._t[idx] += 1.0 / first.control_hz
-        s_before = self._s.copy()
-        rows_call.observe(moving, first.path, self._profile, self._t, BOUND, self._hint, self._rows, self._obs,
-                          self._s, self._masks)
-        self._episodes.plant_status(idx, self._t[idx], self._masks[idx])
-        self._episodes.log(idx, self._t[idx], self._rows[idx], speed_cmd[idx], steer_cmd[idx], MODE_DRIVE)
+        self._episodes.reserve(idx)
         rewards, codes, stalled = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=np.int64), self._stalled.copy()
-        step_outcomes(moving, self._obs, self._s - s_before, self._t, self._profile, first.control_hz, a0,
-                      self._last_a0, first.reward_weights, self._s, first.s_end, speed_cmd, self._stalled,
-                      self._limits, rewards, codes, stalled)
+        envs = (self._t, self._hint, self._rows, self._obs, self._s, self._masks, a0, self._last_a0, speed_cmd,
+                steer_cmd, self._stalled, rewards, codes, stalled)
+        done = self._plants().advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving, PERIOD,
+                                      (self._course, envs, self._episodes.arrays()))
+        self._episodes.plant_status(idx, self._t[idx], self._masks[idx])
         reasons = self._reasons(idx, done, codes, stalled)
         terminated = reasons.astype(bool)  # a reason (an object array: None is False)
         failed = terminated & (reasons != "course_end")
@@ -233,13 +229,12 @@ class PathFollowVectorEnv(VectorEnv):
                 out["event"], out["_event"] = detail, has_event
         return out
 
-    def _plants(self) -> tuple[PlantBatch, PlantRows]:
-        """The batch of the environments' plants and their observation calls (rebuilt after a
-        reset gave one a new plant: `_restart`)."""
+    def _plants(self) -> PlantBatch:
+        """The batch of the environments' plants (gathered again after a reset gave one a new
+        plant: `_restart`)."""
         if self._batch is None:
-            plants = [env.plant for env in self.envs]
-            self._batch, self._rows_call = PlantBatch(plants, self.threads), PlantRows(plants, self.threads)
-        return self._batch, self._rows_call
+            self._batch = PlantBatch([env.plant for env in self.envs], self.threads)
+        return self._batch
 
     def close_extras(self, **kwargs) -> None:
         for env in self.envs:

@@ -1,83 +1,68 @@
-"""The vectorised environment's compiled calls (`agro_mj.gym.vector`): every environment's plant
-row and observation in one parallel call per kind of plant (`PlantRows`), and every environment's
-reward and training end in one call (`step_outcomes`), by the single environment's own
-functions (`agro_mj.gym.tracking.observation`, `agro_mj.gym.outcome`)."""
+"""The vectorised environment's period (`agro_mj.gym.vector`), `PERIOD` for
+`agro_mj.batch.plants.PlantBatch.advance`: every robot's physics steps and, on the robot's
+thread right after them, what follows (`after_period`): its observation, its reward and
+training end by the single environment's own functions
+(`agro_mj.gym.tracking.observation`, `agro_mj.gym.outcome`), and its episode's new row logged
+and gathered for the event screen (`agro_mj.gym.episode_events`). Every array is indexed by
+environment; a robot writes only its own entries."""
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from numba import njit, prange
 
-from agro_mj.batch.kernels import launch, robot_list
+from agro_mj.batch.plants import Period
 from agro_mj.driver import speed_at
+from agro_mj.gym.episode_events import hold_command, log_episode
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
-
-
-@njit(cache=True, parallel=True, nogil=True)
-def observe_plants(robots, members, active, points, arc, profile, t, bound, hints, rows, obs, s, masks):
-    """Plant ``members[m]`` of one kind (``robots[m]``: its observation row, as the period's
-    `agro_mj.batch.plants.PlantBatch.advance` left it, and its status), if ``active``: its row
-    into ``rows``, its observation at time ``t`` [s] (``profile`` the speed profile's table)
-    into ``obs``, the arc length into ``s`` (``hints`` updated) and its bogged-wheel mask into
-    ``masks``; plants on numba's threads (each writes only its own entries)."""
-    for m in prange(members.size):
-        j = members[m]
-        if active[j]:
-            row, status = robots[np.int64(m)]
-            rows[j, :] = row
-            s[j], hints[j] = observation(row, points, arc, hints[j], speed_at(profile, t[j]), bound, obs[j])
-            masks[j] = status[PS_BOGGED]
+from agro_mj.plants.loop_contract import plant_advance, plant_observe
 
 
 @njit(cache=True)
-def step_outcomes(active, obs, ds, t, profile, control_hz, a0, last_a0, weights, s, s_end, speed_cmd, stalled,
-                  limits, rewards, codes, stalled_after):
-    """Each active environment's `step_reward` (arc length gained ``ds`` [m], actions ``a0``
-    after ``last_a0``) into ``rewards`` and `training_end` into ``codes`` and ``stalled_after``;
-    ``limits``: (tilt limit [rad], stall time [s], off-course distance [m])."""
-    period = 1.0 / control_hz
-    for j in range(active.size):
-        if active[j]:
-            rewards[j] = step_reward(obs[j], ds[j], speed_at(profile, t[j]), control_hz, a0[j], last_a0[j], weights)
-            codes[j], stalled_after[j] = training_end(obs[j], s[j], s_end, speed_cmd[j], stalled[j], period,
-                                                      limits[0], limits[1], limits[2])
+def after_period(j, row, status, state):
+    """Environment j after its period, from its plant's observation ``row`` and ``status``.
+    ``state`` = (course, environments, episodes):
+
+    - course: (path points, path arc lengths [m], speed profile table, observation bound,
+      control rate [Hz], reward weights, course end [m], (tilt limit [rad], stall time [s],
+      off-course distance [m]), drive mode);
+    - environments: (time [s] at the period's end, path hints, plant rows, observations, arc
+      lengths [m], bogged-wheel masks, steering actions and the last ones, speed and steering
+      commands [m/s, rad], stall times [s] before; rewards, end codes, stall times after: out);
+    - episodes: `agro_mj.gym.episode_events.EpisodesEvents.arrays`.
+
+    The episode's newest row gets the period's command (`hold_command`), the new row is
+    observed (``PathFollowEnv``'s observation, the arc length gained) and logged with it
+    (`log_episode`), and the reward and training end follow (`step_reward`, `training_end`)."""
+    points, arc, profile, bound, control_hz, weights, s_end, limits, mode = state[0]
+    t, hints, rows, obs, s, masks, a0, last_a0, speed_cmd, steer_cmd, stalled, rewards, codes, stalled_after = state[1]
+    ep_rows, track, pose, n, last, window, constants, flags, sunk = state[2]
+    hold_command(j, speed_cmd[j], steer_cmd[j], mode, ep_rows, track, n)
+    rows[j, :] = row
+    v_ref = speed_at(profile, t[j])
+    s_before = s[j]
+    s[j], hints[j] = observation(row, points, arc, hints[j], v_ref, bound, obs[j])
+    masks[j] = status[PS_BOGGED]
+    log_episode(j, t[j], row, speed_cmd[j], steer_cmd[j], mode, ep_rows, track, pose, n, last, window, constants,
+                flags, sunk)
+    rewards[j] = step_reward(obs[j], s[j] - s_before, v_ref, control_hz, a0[j], last_a0[j], weights)
+    codes[j], stalled_after[j] = training_end(obs[j], s[j], s_end, speed_cmd[j], stalled[j], 1.0 / control_hz,
+                                              limits[0], limits[1], limits[2])
 
 
-class PlantRows:
-    """The observation calls of a fixed list of plants, after their period's
-    `agro_mj.batch.plants.PlantBatch.advance` (which wrote the compiled plants' rows): one
-    `observe_plants` per kind of compiled plant on ``threads`` numba threads, Python for the
-    plants without compiled kernels (the analytic plant's ODE integrators). Build a new one when
-    a plant is replaced."""
+@njit(cache=True, parallel=True, nogil=True)
+def period_batch(robots, members, n, active, done, states):
+    """`PERIOD`'s kernel (`agro_mj.batch.plants.Period.kernel`): each active robot's n steps,
+    its observation row and `after_period`, on numba's threads."""
+    for m in prange(done.shape[0]):
+        if active[m]:
+            kernel, row, status = robots[np.int64(m)]
+            done[m] = plant_advance(n, kernel)
+            plant_observe(kernel)
+            after_period(members[m], row, status, states[0])
 
-    def __init__(self, plants: list, threads: int):
-        self.plants, self.threads = list(plants), threads
-        groups: dict = {}
-        self.alone: list[int] = []
-        for j, plant in enumerate(self.plants):
-            args = plant.loop_args()
-            if args is None:
-                self.alone.append(j)
-                continue
-            robot = (args.obs, plant.status)
-            js, same = groups.setdefault(numba.typeof(robot), ([], []))
-            js.append(j)
-            same.append(robot)
-        self.calls = [(np.array(js), robot_list(robots)) for js, robots in groups.values()]
 
-    def observe(self, active, path, profile, t, bound, hints, rows, obs, s, masks) -> None:
-        """`observe_plants` of every active plant (its arrays indexed by plant)."""
-        with launch(self.threads):
-            for members, robots in self.calls:
-                observe_plants(robots, members, active, path.points, path.s, profile, t, bound, hints, rows, obs, s,
-                               masks)
-        for j in self.alone:
-            if active[j]:
-                plant = self.plants[j]
-                rows[j] = plant.observe()
-                s[j], hints[j] = observation(rows[j], path.points, path.s, hints[j], speed_at(profile, t[j]), bound,
-                                             obs[j])
-                masks[j] = plant.status[PS_BOGGED]
+PERIOD = Period(period_batch, after_period)
+"""The vectorised environment's period."""

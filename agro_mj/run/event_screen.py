@@ -21,17 +21,27 @@ replaces it, `agro_mj.gym.episode_events`): at its last two rows. There each rul
 
 Sums and trigonometry computed over other rows than detect's may differ in the last bits:
 each measured test has a `MARGIN` of slack (a wider screen, never a missed event).
+
+The tests of one episode's newest rows are compiled (`screen_episode`, which the vectorised
+environment runs on the robot's thread after its physics), with the rules' own constants
+(`screen_constants`); only the chassis-at-rest test, which reads the terrain's heightfield,
+runs in NumPy (`resting`), for the rows `screen_episode` finds sunk. The tests are the rules'
+row tests of `agro_mj.run.events` (`tipped_rows`, `unloaded_rows`, `deep_wheels`,
+`braked_rows`, `sunk_rows`, `wheel_centres_xy` with `beyond_rows`, `driving_rows`) written for
+one row (`tests/gym/test_event_screen.py` checks them against those on random rows).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
 
 from agro_mj.constants import WHEELS
-from agro_mj.run.events import (CHASSIS_REST, STUCK_SPEED, STUCK_TIME, Rows, beyond_rows, braked_rows,
-                                chassis_clearance, deep_wheels, driving_rows, has_edge, sunk_rows,
-                                tipped_rows, unloaded_rows, wheel_centres_xy)
+from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_DRIVE
+from agro_mj.run.events import (CHASSIS_REST, STUCK_MIN_COMMAND, STUCK_SPEED, STUCK_TIME, Rows, chassis_clearance,
+                                has_edge)
 
 MARGIN = 1e-6
 """Slack [m] of the screen's measured tests (clearance, extent, travel) over rounding."""
@@ -42,38 +52,94 @@ WINDOW_COLUMNS = ("t", "mode", "speed_cmd", "travel")
 """The columns the ``stuck`` screen reads over its window: detect's, and ``travel``, the forward
 travel [m] from each row to the next (`agro_mj.run.events.forward_travel`; 0 from the newest
 row, and from a repeated first row to itself)."""
+_X, _Y, _ROLL, _PITCH, _YAW, _MODE = (LAST_COLUMNS.index(c) for c in ("x", "y", "roll", "pitch", "yaw", "mode"))
+_FZ, _SINK = LAST_COLUMNS.index("fz_fl"), LAST_COLUMNS.index("sinkage_fl")
+_T, _W_MODE, _W_SPEED_CMD, _TRAVEL = range(len(WINDOW_COLUMNS))
+N_CONSTANTS = 15
+"""The length of `screen_constants`."""
 
 
-def screen(last: Rows, window: Rows, complete: np.ndarray, vehicle, terrains: list, extents: np.ndarray,
-           kernel_bogged: np.ndarray) -> np.ndarray:
-    """Per episode, whether one of its two newest rows may hold a terminal event (module
-    docstring). ``last``: the episodes' last two rows, (episodes, 2, columns) with detect's
-    names, at least `LAST_COLUMNS`; ``window``: their last rows over at least `STUCK_TIME`
-    (`WINDOW_COLUMNS`, the newest last; an episode shorter than the window repeats its first
-    row before it);
-    ``complete``: whether the window starts at the episode's first row; ``terrains`` each
-    episode's `agro_mj.terrain.presets.Terrain` and ``extents`` (episodes, 4) their
-    `edge_extent`; ``kernel_bogged``: whether the plant reported a wheel that its soil cannot
-    carry. One vehicle for all episodes."""
-    flags = kernel_bogged.copy()
-    flags |= (tipped_rows(last, vehicle) | unloaded_rows(last) | deep_wheels(last, vehicle).any(axis=-1)
-              | braked_rows(last)).any(axis=1)
-    flags |= _resting(last, vehicle, terrains) | _beyond(last, vehicle, extents)
-    flags |= _stuck(window, complete)
-    return flags
+def screen_constants(vehicle, terrain) -> np.ndarray:
+    """An episode's constants for `screen_episode`: the tip-over (roll, pitch) [rad]
+    (`agro_mj.run.events.tip_over_limits`), the wheel radius [m], the wheel centres' x then y
+    [m] from the centre of mass in the body frame (`agro_mj.run.events.wheel_centres_xy`'s
+    arms, fl fr rl rr) and ``terrain``'s `edge_extent` (x0, x1, y0, y1) [m]."""
+    arm = np.asarray(vehicle.corner_positions)[:, :2] - np.asarray(vehicle.chassis_com)[:2]
+    return np.array([*vehicle.tip_over_attitude, vehicle.wheel_radius, *arm[:, 0], *arm[:, 1], *edge_extent(terrain)])
 
 
-def _groups(terrains: list):
-    """(terrain, episode indices) of each distinct terrain."""
-    seen: dict = {}
-    for i, terrain in enumerate(terrains):
-        seen.setdefault(id(terrain), (terrain, []))[1].append(i)
-    return [(terrain, np.array(idx)) for terrain, idx in seen.values()]
+def edge_extent(terrain) -> tuple[float, float, float, float]:
+    """The extent (x0, x1, y0, y1) [m] a robot leaves ``terrain`` beyond, shrunk by `MARGIN`;
+    infinite for a terrain without an edge (`agro_mj.run.events.has_edge`)."""
+    if not has_edge(terrain):
+        return -np.inf, np.inf, -np.inf, np.inf
+    x0, x1, y0, y1 = terrain.heightfield.extent
+    return x0 + MARGIN, x1 - MARGIN, y0 + MARGIN, y1 - MARGIN
 
 
-def _resting(last: Rows, vehicle, terrains: list) -> np.ndarray:
-    """The chassis box within `CHASSIS_REST` (+ `MARGIN`) of the ground, the wheels sunk."""
-    sunk = sunk_rows(last)
+@njit(cache=True)
+def screen_episode(last, window, complete, constants, sunk):
+    """Whether one of an episode's two newest rows may hold a terminal event other than the
+    chassis at rest (module docstring); ``last``: those rows (2, `LAST_COLUMNS`), ``window``:
+    its newest rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, rows), ``complete``: whether
+    the window starts at the episode's first row, ``constants``: `screen_constants`. Writes
+    into ``sunk`` (2,) whether each row is `sunk_rows`' (for `resting`)."""
+    flag = False
+    for r in range(2):
+        row = last[r]
+        flag |= abs(row[_ROLL]) > constants[0] or abs(row[_PITCH]) > constants[1]  # tipped
+        unloaded, in_soil = 0, False
+        for w in range(4):
+            unloaded += row[_FZ + w] <= 0.0
+            flag |= row[_SINK + w] > constants[2]  # deeper than the radius
+            in_soil |= row[_SINK + w] > 0.0
+        flag |= unloaded >= 2 or row[_MODE] == MODE_BRAKE
+        sunk[r] = unloaded <= 1 and in_soil
+        c, s = math.cos(row[_YAW]), math.sin(row[_YAW])
+        for w in range(4):
+            ax, ay = constants[3 + w], constants[7 + w]
+            wx, wy = row[_X] + c * ax - s * ay, row[_Y] + s * ax + c * ay
+            flag |= wx < constants[11] or wx > constants[12] or wy < constants[13] or wy > constants[14]
+    return flag or stuck_window(window[_T], window[_TRAVEL], window[_W_MODE], window[_W_SPEED_CMD], complete)
+
+
+@njit(cache=True)
+def stuck_window(t, travel, mode, speed_cmd, complete):
+    """``stuck``'s screen of one episode's window (row r: time ``t[r]`` [s], forward travel to
+    the next row ``travel[r]`` [m], its command): driving over the `STUCK_TIME` before one of
+    the two newest rows with a travel forward below `STUCK_SPEED` x its length (+ `MARGIN`); a
+    window that does not reach back `STUCK_TIME` flags its episode unless it starts at the
+    episode's first row. The distance is covered summed from the window's first row in order;
+    for each of the two newest rows q, the last row up to it not driving and the last row at
+    least `STUCK_TIME` before it, j."""
+    n = t.size
+    covered = np.empty(n)
+    covered[0] = 0.0
+    for r in range(1, n):
+        covered[r] = covered[r - 1] + travel[r - 1]
+    out = False
+    for q in range(n - 2, n):
+        last_stop = -1
+        for r in range(q + 1):
+            if not (mode[r] == MODE_DRIVE and speed_cmd[r] >= STUCK_MIN_COMMAND):  # driving_rows
+                last_stop = r
+        before = t[q] - STUCK_TIME
+        j = -1
+        for r in range(n):
+            if t[r] <= before:
+                j += 1
+        if j >= 0:
+            slow = covered[q] - covered[j] < STUCK_SPEED * (t[q] - t[j]) + MARGIN
+            out |= last_stop < j and slow
+        else:
+            out |= not complete
+    return out
+
+
+def resting(last: Rows, sunk: np.ndarray, vehicle, terrains: list) -> np.ndarray:
+    """Per episode, the chassis box within `CHASSIS_REST` (+ `MARGIN`) of the ground at one of
+    the two newest rows (``last``: (episodes, 2, columns)) that ``sunk`` (episodes, 2) marks
+    (`screen_episode`); ``terrains``: each episode's terrain."""
     out = np.zeros(sunk.shape[0], dtype=bool)
     if not sunk.any():
         return out
@@ -86,57 +152,9 @@ def _resting(last: Rows, vehicle, terrains: list) -> np.ndarray:
     return out
 
 
-def edge_extent(terrain) -> tuple[float, float, float, float]:
-    """The extent (x0, x1, y0, y1) [m] a robot leaves ``terrain`` beyond, shrunk by `MARGIN`;
-    infinite for a terrain without an edge (`agro_mj.run.events.has_edge`)."""
-    if not has_edge(terrain):
-        return -np.inf, np.inf, -np.inf, np.inf
-    x0, x1, y0, y1 = terrain.heightfield.extent
-    return x0 + MARGIN, x1 - MARGIN, y0 + MARGIN, y1 - MARGIN
-
-
-def _beyond(last: Rows, vehicle, extents: np.ndarray) -> np.ndarray:
-    """A wheel centre beyond an `edge_extent` (none where every terrain is without an edge)."""
-    if not np.isfinite(extents).any():
-        return np.zeros(len(extents), dtype=bool)
-    wx, wy = wheel_centres_xy(last, vehicle)
-    return beyond_rows(wx, wy, tuple(extents[:, k, None] for k in range(4))).any(axis=1)
-
-
-def _stuck(window: Rows, complete: np.ndarray) -> np.ndarray:
-    """Driving over the `STUCK_TIME` before one of the two newest rows with a travel forward
-    below `STUCK_SPEED` x its length (+ `MARGIN`); a window that does not reach back
-    `STUCK_TIME` flags its episode unless it starts at the episode's first row."""
-    out = np.zeros(len(complete), dtype=bool)
-    _stuck_windows(window["t"], window["travel"], driving_rows(window), complete, STUCK_TIME, STUCK_SPEED, MARGIN,
-                   out)
-    return out
-
-
-@njit(cache=True)
-def _stuck_windows(t, travel, driving, complete, stuck_time, stuck_speed, margin, out):
-    """`_stuck` of each episode e (row r of its window: time ``t[e, r]`` [s], forward travel to
-    the next row ``travel[e, r]`` [m], ``driving[e, r]``): the distance covered summed from
-    the window's first row in order, for each of the two newest rows q the last row up to it
-    not driving and the last row at least ``stuck_time`` before it, j."""
-    episodes, n = t.shape
-    covered = np.empty(n)
-    for e in range(episodes):
-        covered[0] = 0.0
-        for r in range(1, n):
-            covered[r] = covered[r - 1] + travel[e, r - 1]
-        for q in range(n - 2, n):
-            last_stop = -1
-            for r in range(q + 1):
-                if not driving[e, r]:
-                    last_stop = r
-            before = t[e, q] - stuck_time
-            j = -1
-            for r in range(n):
-                if t[e, r] <= before:
-                    j += 1
-            if j >= 0:
-                slow = covered[q] - covered[j] < stuck_speed * (t[e, q] - t[e, j]) + margin
-                out[e] |= last_stop < j and slow
-            else:
-                out[e] |= not complete[e]
+def _groups(terrains: list):
+    """(terrain, episode indices) of each distinct terrain."""
+    seen: dict = {}
+    for i, terrain in enumerate(terrains):
+        seen.setdefault(id(terrain), (terrain, []))[1].append(i)
+    return [(terrain, np.array(idx)) for terrain, idx in seen.values()]

@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit, vectorize
 
 from agro_mj.constants import WHEELS
 from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_DRIVE
@@ -357,9 +358,28 @@ def driving_rows(table) -> np.ndarray:
 
 def forward_travel(x, y, yaw) -> np.ndarray:
     """The travel [m] forward along the heading from each row to the next, along the last axis
-    (a robot dragged backward makes no progress; not finite: 0)."""
-    forward = np.diff(x, axis=-1) * np.cos(yaw[..., :-1]) + np.diff(y, axis=-1) * np.sin(yaw[..., :-1])
-    return forward if np.isfinite(forward).all() else np.nan_to_num(forward)
+    (`forward_step` of each pair of rows)."""
+    with np.errstate(invalid="ignore"):  # the test of a non-finite travel, not an error
+        return _forward_steps(x[..., :-1], y[..., :-1], yaw[..., :-1], x[..., 1:], y[..., 1:])
+
+
+@njit(cache=True)
+def forward_step(x0, y0, yaw0, x1, y1) -> float:
+    """The travel [m] forward along the heading ``yaw0`` [rad] from (x0, y0) to (x1, y1) [m]
+    (a robot dragged backward makes no progress); not finite: as ``np.nan_to_num`` (NaN 0, an
+    infinity the largest float of its sign)."""
+    forward = (x1 - x0) * math.cos(yaw0) + (y1 - y0) * math.sin(yaw0)
+    if math.isnan(forward):
+        return 0.0
+    return forward if math.isfinite(forward) else math.copysign(_LARGEST, forward)
+
+
+_LARGEST = float(np.finfo(np.float64).max)
+
+
+@vectorize(["float64(float64, float64, float64, float64, float64)"], cache=True)
+def _forward_steps(x0, y0, yaw0, x1, y1):
+    return forward_step(x0, y0, yaw0, x1, y1)
 
 
 def _no_progress(table, window: float, fraction: float, speed: float | None = None,

@@ -7,9 +7,11 @@ kernel called alone, its MuJoCo warning check and rut flag), on a twin of every 
 import math
 
 import numpy as np
+from numba import njit, prange
 
-from agro_mj.batch.plants import PlantBatch
+from agro_mj.batch.plants import Period, PlantBatch
 from agro_mj.physics.drivetrain import MODE_DRIVE
+from agro_mj.plants.loop_contract import plant_advance, plant_observe
 from agro_mj.run.description import describe
 from agro_mj.run.simulation import make_plant
 
@@ -28,18 +30,42 @@ def _plants():
     return plants
 
 
+@njit(cache=True)
+def _keep(j, row, status, state):
+    """The follow-up of plant j's period: a copy of its row and status, and the call counted."""
+    rows, statuses, calls = state
+    rows[j, :] = row
+    statuses[j, :] = status
+    calls[j] += 1
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def _kept_period(robots, members, n, active, done, states):
+    for m in prange(done.shape[0]):
+        if active[m]:
+            kernel, row, status = robots[np.int64(m)]
+            done[m] = plant_advance(n, kernel)
+            plant_observe(kernel)
+            _keep(members[m], row, status, states[0])
+
+
 def test_a_batched_period_equals_each_plants_own_advance():
     batched, alone = _plants(), _plants()
     steer, speed = np.array([0.1, 0.0, -0.05, 0.2]), np.array([2.0, 1.0, 1.5, 3.0])
     which = np.array([True, True, True, False])
-    done = PlantBatch(batched, threads=1).advance(20, steer, speed, MODE_DRIVE, which)
+    kept = (np.full((4, alone[0].observe().size), -1.0), np.full((4, alone[0].status.size), -1.0),
+            np.zeros(4, dtype=np.int64))
+    period = Period(_kept_period, _keep)
+    done = PlantBatch(batched, threads=1).advance(20, steer, speed, MODE_DRIVE, which, period, kept)
+    np.testing.assert_array_equal(kept[2], which)  # a follow-up for each plant advanced, none for the other
     for j, (b, a) in enumerate(zip(batched, alone)):
         if not which[j]:
             assert done[j] == 0 and not b.hfield_dirty and b.data.time == a.data.time
             continue
         assert done[j] == a.advance(20, steer[j], speed[j], MODE_DRIVE)
-        row = b.loop_args().obs.copy()  # as the batch left it: the row observed after its steps
-        np.testing.assert_array_equal(np.nan_to_num(row, nan=9.0), np.nan_to_num(a.observe(), nan=9.0))
+        row = a.observe()  # what the follow-up saw: the row observed after the plant's steps
+        np.testing.assert_array_equal(np.nan_to_num(kept[0][j], nan=9.0), np.nan_to_num(row, nan=9.0))
+        np.testing.assert_array_equal(np.nan_to_num(b.loop_args().obs, nan=9.0), np.nan_to_num(row, nan=9.0))
         np.testing.assert_array_equal(b.cmd, a.cmd)
         np.testing.assert_array_equal(b.status, a.status)
         np.testing.assert_array_equal(b.warnings, a.warnings)

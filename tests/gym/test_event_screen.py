@@ -181,7 +181,7 @@ def test_vector_episodes_end_by_each_terminal_event_as_the_single_environments(k
 
 def _stuck_by_arrays(t, travel, driving, complete):
     """The stuck screen written with whole-array NumPy operations (the form it had before it
-    was compiled): the reference for `agro_mj.run.event_screen._stuck`."""
+    was compiled): the reference for `agro_mj.run.event_screen.stuck_window`."""
     from agro_mj.run.event_screen import MARGIN
 
     episodes, n = t.shape
@@ -199,7 +199,7 @@ def _stuck_by_arrays(t, travel, driving, complete):
 def test_the_compiled_stuck_screen_equals_its_array_form():
     """Random windows: times from a start that may not reach back `STUCK_TIME`, repeated
     first rows, travels around the stuck threshold (some NaN), driving with gaps."""
-    from agro_mj.run.event_screen import WINDOW_COLUMNS, _stuck
+    from agro_mj.run.event_screen import WINDOW_COLUMNS, stuck_window
 
     rng = np.random.default_rng(7)
     span = math.ceil(E.STUCK_TIME * RATE) + 3
@@ -216,4 +216,40 @@ def test_the_compiled_stuck_screen_equals_its_array_form():
     complete = start <= 0
     expected = _stuck_by_arrays(t, travel, E.driving_rows(window), complete)
     assert 0 < expected.sum() < episodes
-    np.testing.assert_array_equal(_stuck(window, complete), expected)
+    screened = [stuck_window(t[e], travel[e], mode[e], speed_cmd[e], complete[e]) for e in range(episodes)]
+    np.testing.assert_array_equal(screened, expected)
+
+
+def test_the_compiled_row_tests_equal_the_rules_row_tests(runs):
+    """Random newest rows around every threshold (some NaN), on a terrain with an edge: the
+    compiled screen (`screen_episode`) flags an episode where one of the rules' own row tests
+    of `agro_mj.run.events` holds at one of its two rows, and marks `sunk_rows`' rows."""
+    from agro_mj.run.event_screen import LAST_COLUMNS, WINDOW_COLUMNS, edge_extent, screen_constants, screen_episode
+
+    run = runs["bumps"]
+    vehicle, r0 = run.vehicle, run.vehicle.wheel_radius
+    roll_max, pitch_max = vehicle.tip_over_attitude
+    x0, x1, y0, y1 = run.terrain.heightfield.extent
+    rng = np.random.default_rng(11)
+    episodes = 3000
+    shape = (episodes, 2)
+    data = {"x": rng.uniform(x0 - 0.3, x1 + 0.3, shape), "y": rng.uniform(y0 - 0.3, y1 + 0.3, shape),
+            "z": np.zeros(shape), "yaw": rng.uniform(-np.pi, np.pi, shape),
+            "roll": rng.normal(0.0, roll_max / 3, shape), "pitch": rng.normal(0.0, pitch_max / 3, shape),
+            "mode": rng.choice([float(MODE_DRIVE), float(MODE_BRAKE)], shape, p=[0.9, 0.1])}
+    for w in WHEELS:
+        data[f"fz_{w}"] = rng.choice([0.0, -1.0, 245.0], shape, p=[0.15, 0.05, 0.8])
+        data[f"sinkage_{w}"] = rng.choice([0.0, 0.01, r0, r0 * 1.01], shape, p=[0.4, 0.5, 0.07, 0.03])
+    for name in ("roll", "fz_fl", "sinkage_rr", "x"):
+        data[name][rng.random(shape) < 0.01] = np.nan
+    last = E.Rows(np.stack([data[c] for c in LAST_COLUMNS], axis=-1), LAST_COLUMNS)
+    wx, wy = E.wheel_centres_xy(last, vehicle)
+    expected = (E.tipped_rows(last, vehicle) | E.unloaded_rows(last) | E.deep_wheels(last, vehicle).any(axis=-1)
+                | E.braked_rows(last) | E.beyond_rows(wx, wy, edge_extent(run.terrain))).any(axis=1)
+    assert 0.1 < expected.mean() < 0.9
+    constants = screen_constants(vehicle, run.terrain)
+    window = np.zeros((len(WINDOW_COLUMNS), 4))  # a short episode's window: never stuck
+    sunk = np.zeros((episodes, 2), dtype=bool)
+    flags = [screen_episode(last.data[e], window, True, constants, sunk[e]) for e in range(episodes)]
+    np.testing.assert_array_equal(flags, expected)
+    np.testing.assert_array_equal(sunk, E.sunk_rows(last))
