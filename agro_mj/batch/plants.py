@@ -97,23 +97,26 @@ class PlantBatch:
         self._counts = robot_list([self.plants[j].warnings for j in self._multibody]) if self._multibody.size else None
         self._datas = [self.plants[j].data for j in self._multibody]  # their MjData (the time before a period)
         self._rutted = [j for j in compiled if self.plants[j].ruts is not None]
+        self._state = self._states = None
 
     def advance(self, n: int, steer: np.ndarray, speed: np.ndarray, mode: int, which: np.ndarray, period: Period,
                 state) -> np.ndarray:
         """n physics steps of every plant j with ``which[j]``, commanded by (``steer[j]`` [rad],
-        ``speed[j]`` [m/s], ``mode``), each followed by ``period.after`` with ``state``;
+        ``speed[j]`` [m/s], ``mode``), each followed by ``period.after`` with ``state``
+        (pass the same tuple while its arrays stay the same: its typed list is built once);
         returns the steps each did (0 for the others)."""
         done = np.zeros(len(self.plants), dtype=np.int64)
         if self._cmds is not None:
             set_commands(self._cmds, self._compiled, steer, speed, mode, which)
         t0 = [data.time for data in self._datas]
-        states = robot_list([state]) if self.calls else None
+        if self.calls and state is not self._state:
+            self._state, self._states = state, robot_list([state])  # the same state, the same typed list
         with launch(self.threads):
             for _, members, robots in self.calls:
                 active = which[members]
                 if active.any():
                     out = np.zeros(len(members), dtype=np.int64)
-                    quietly(period.kernel, robots, members, n, active, out, states)
+                    quietly(period.kernel, robots, members, n, active, out, self._states)
                     done[members] = out
         for j in self.alone:
             if which[j]:

@@ -102,9 +102,9 @@ class EpisodesEvents:
     run per column, the forward travel to the next row computed once, when that row is logged;
     the screen's input of each episode (its two newest rows, its window) is gathered and
     screened (`agro_mj.run.event_screen.screen_episode`) whenever its newest row changes. The
-    compiled functions `command_episode`, `log_episode` and `gather_episode` write one episode
-    of `arrays` (the vectorised environment calls them on the robot's thread, after its
-    physics)."""
+    compiled functions `command_episode`, `hold_command`, `log_episode`, `report_bogged` and
+    `gather_episode` write one episode of `arrays` (the vectorised environment calls them on
+    the robot's thread, after its physics)."""
 
     def __init__(self, n: int, rate: float, rows: int):
         self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
@@ -117,15 +117,21 @@ class EpisodesEvents:
         self._constants = np.zeros((n, N_CONSTANTS))  # its screen_constants
         self._flags = np.zeros(n, dtype=bool)  # its screen_episode
         self._sunk = np.zeros((n, 2), dtype=bool)  # its two newest rows sunk (screen_episode)
+        self._bogged_t = np.full(n, np.nan)  # time [s] of the plant's first bogged report (NaN: none) ...
+        self._bogged_mask = np.zeros(n, dtype=np.int64)  # ... and its bogged-wheel mask
         self.runs: list = [None] * n
-        self._kernel: list = [None] * n
         self._ended = np.zeros(n, dtype=bool)  # a terminal event found: detect on every later check
+        self._arrays = self._gathered()
 
     def arrays(self) -> tuple:
         """(rows, track, pose, row counts, last rows, windows, screen constants, screen flags,
-        sunk rows): the arrays the compiled functions write (new ones after `reserve` grew them)."""
+        sunk rows, first bogged reports' times and masks): the arrays the compiled functions
+        write; the same tuple until `reserve` grows them."""
+        return self._arrays
+
+    def _gathered(self) -> tuple:
         return (self._rows, self._track, self._pose, self._n, self._last, self._window, self._constants, self._flags,
-                self._sunk)
+                self._sunk, self._bogged_t, self._bogged_mask)
 
     def reserve(self, idx: np.ndarray) -> None:
         """Room for one more row of each episode in ``idx``."""
@@ -146,8 +152,10 @@ class EpisodesEvents:
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
             self._constants[i] = screen_constants(episode.run.vehicle, episode.run.terrain)
-        gather_episode(i, *self.arrays())
-        self._kernel[i] = episode.kernel_bogged
+        gather_episode(i, self.arrays())
+        reported = episode.kernel_bogged
+        self._bogged_t[i] = np.nan if reported is None else reported[0]
+        self._bogged_mask[i] = 0 if reported is None else sum(1 << WHEELS.index(w) for w in reported[1])
         self._ended[i] = False
 
     def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode) -> None:
@@ -155,14 +163,12 @@ class EpisodesEvents:
         ``mode``: one for all, or one each)."""
         modes = np.broadcast_to(np.asarray(mode, dtype=float), idx.shape)
         for k, i in enumerate(idx.tolist()):
-            command_episode(i, speed_cmd[k], steer_cmd[k], modes[k], *self.arrays())
+            command_episode(i, speed_cmd[k], steer_cmd[k], modes[k], self.arrays())
 
     def plant_status(self, idx: np.ndarray, t: np.ndarray, masks: np.ndarray) -> None:
         """The plants' bogged-wheel masks after a period ending at ``t`` [s] (`EpisodeEvents.plant_status`)."""
-        for k in np.flatnonzero(masks):
-            i = idx[k]
-            if self._kernel[i] is None:
-                self._kernel[i] = (float(t[k]), bogged_wheels(int(masks[k])))
+        for k in np.flatnonzero(masks).tolist():
+            report_bogged(idx[k], t[k], masks[k], self.arrays())
 
     def log(self, idx: np.ndarray, t: np.ndarray, rows: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray,
             mode) -> None:
@@ -171,16 +177,14 @@ class EpisodesEvents:
         self.reserve(idx)
         modes = np.broadcast_to(np.asarray(mode, dtype=float), idx.shape)
         for k, i in enumerate(idx.tolist()):
-            log_episode(i, t[k], rows[k], speed_cmd[k], steer_cmd[k], modes[k], *self.arrays())
+            log_episode(i, t[k], rows[k], speed_cmd[k], steer_cmd[k], modes[k], self.arrays())
 
     def first(self, idx: np.ndarray) -> list:
         """The first terminal event (or None) of each episode in ``idx``, as `EpisodeEvents.first`."""
         if not len(idx):
             return []
-        episodes = idx.tolist()
-        kernel = np.array([self._kernel[i] is not None for i in episodes], dtype=bool)
-        runs = [self.runs[i] for i in episodes]
-        flags = self._flags[idx] | kernel | self._ended[idx]
+        runs = [self.runs[i] for i in idx.tolist()]
+        flags = self._flags[idx] | ~np.isnan(self._bogged_t[idx]) | self._ended[idx]
         sunk = self._sunk[idx] & ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
         if sunk.any():
             last = events.Rows(self._last[idx], LAST_COLUMNS)
@@ -189,39 +193,55 @@ class EpisodesEvents:
         found: list = [None] * len(idx)
         for k in np.flatnonzero(flags):
             i = idx[k]
-            found[k] = first_terminal(self._rows[i, :n[k]], self.runs[i], self._kernel[i])
+            found[k] = first_terminal(self._rows[i, :n[k]], self.runs[i], self._kernel_bogged(i))
             self._ended[i] |= found[k] is not None
         return found
+
+    def _kernel_bogged(self, i: int) -> tuple | None:
+        """Episode i's `EpisodeEvents.kernel_bogged`."""
+        t = self._bogged_t[i]
+        return None if np.isnan(t) else (float(t), bogged_wheels(int(self._bogged_mask[i])))
 
     def _grow(self) -> None:
         self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)
         self._track = np.concatenate([self._track, np.zeros_like(self._track)], axis=2)
+        self._arrays = self._gathered()
 
 
 @njit(cache=True)
-def command_episode(i, speed_cmd, steer_cmd, mode, rows, track, pose, n, last, window, constants, flags, sunk):
-    """`EpisodesEvents.command` of episode i (`EpisodesEvents.arrays`): `hold_command`, then
-    its screen gathered again."""
-    hold_command(i, speed_cmd, steer_cmd, mode, rows, track, n)
-    gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk)
+def command_episode(i, speed_cmd, steer_cmd, mode, episodes):
+    """`EpisodesEvents.command` of episode i (``episodes``: `EpisodesEvents.arrays`):
+    `hold_command`, then its screen gathered again."""
+    hold_command(i, speed_cmd, steer_cmd, mode, episodes)
+    gather_episode(i, episodes)
 
 
 @njit(cache=True)
-def hold_command(i, speed_cmd, steer_cmd, mode, rows, track, n):
+def hold_command(i, speed_cmd, steer_cmd, mode, episodes):
     """The command (``speed_cmd`` [m/s], ``steer_cmd`` [rad], ``mode``) into episode i's newest
     row, the one it holds after that row (its screen is stale until `gather_episode`)."""
+    rows, track, n = episodes[0], episodes[1], episodes[3]
     p = n[i] - 1
     rows[i, p, -3], rows[i, p, -2], rows[i, p, -1] = speed_cmd, steer_cmd, mode
     track[_MODE, i, p], track[_SPEED_CMD, i, p] = mode, speed_cmd
 
 
 @njit(cache=True)
-def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, rows, track, pose, n, last, window, constants, flags,
-                sunk):
-    """`EpisodesEvents.log` of episode i (`EpisodesEvents.arrays`, room `reserve`d): its new row
-    (``t`` [s], ``plant_row``, the command held after it) after its newest, the `_TRACKED`
-    columns into ``track`` with the forward travel to it from the newest row (`forward_step`;
-    0 from the new one), its pose; its screen input gathered."""
+def report_bogged(i, t, mask, episodes):
+    """The plant's bogged-wheel ``mask`` after a period of episode i ending at ``t`` [s]
+    (`EpisodeEvents.plant_status`): the first report is kept."""
+    bogged_t, bogged_mask = episodes[9], episodes[10]
+    if mask != 0 and np.isnan(bogged_t[i]):
+        bogged_t[i], bogged_mask[i] = t, mask
+
+
+@njit(cache=True)
+def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, episodes):
+    """`EpisodesEvents.log` of episode i (``episodes``: `EpisodesEvents.arrays`, room
+    `reserve`d): its new row (``t`` [s], ``plant_row``, the command held after it) after its
+    newest, the `_TRACKED` columns into the track with the forward travel to it from the
+    newest row (`forward_step`; 0 from the new one), its pose; its screen gathered."""
+    rows, track, pose, n = episodes[0], episodes[1], episodes[2], episodes[3]
     p = n[i]
     row = rows[i, p]
     row[0] = t
@@ -234,15 +254,17 @@ def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, rows, track, pose, 
     track[-1, i, p - 1] = events.forward_step(pose[0, i], pose[1, i], pose[2, i], x, y)
     pose[0, i], pose[1, i], pose[2, i] = x, y, yaw
     n[i] = p + 1
-    gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk)
+    gather_episode(i, episodes)
 
 
 @njit(cache=True)
-def gather_episode(i, rows, track, pose, n, last, window, constants, flags, sunk):
-    """Episode i's screen (`EpisodesEvents.arrays`): its two newest rows into ``last[i]``
-    (`LAST_COLUMNS`) and the window of its newest rows into ``window[i]`` (`WINDOW_COLUMNS`; a
-    window longer than the episode repeats its first row, with no travel from it to itself),
-    screened (`screen_episode`: ``flags[i]``, ``sunk[i]``)."""
+def gather_episode(i, episodes):
+    """Episode i's screen (``episodes``: `EpisodesEvents.arrays`): its two newest rows into
+    the last rows (`LAST_COLUMNS`) and the window of its newest rows into the windows
+    (`WINDOW_COLUMNS`; a window longer than the episode repeats its first row, with no travel
+    from it to itself), screened (`screen_episode`: the screen flag, the sunk rows)."""
+    rows, track, n, last, window, constants, flags, sunk = (episodes[0], episodes[1], episodes[3], episodes[4],
+                                                            episodes[5], episodes[6], episodes[7], episodes[8])
     m = n[i]
     for r in range(2):
         row = max(m - 2 + r, 0)

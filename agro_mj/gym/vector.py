@@ -94,7 +94,9 @@ class PathFollowVectorEnv(VectorEnv):
         self._episodes = EpisodesEvents(n, first.control_hz, first.max_time * first.control_hz + 2)
         self._autoreset = np.zeros(n, dtype=bool)
         self._steps = np.zeros(n, dtype=np.int64)
-        self._batch = None
+        self._a0, self._speed_cmd, self._steer_cmd = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._rewards, self._codes, self._stalled_after = np.zeros(n), np.zeros(n, dtype=np.int64), np.zeros(n)
+        self._batch, self._period_state = None, None
 
     def reset(self, *, seed: int | list | None = None, options: dict | None = None):
         """Reset every environment: ``seed`` an int (environment i gets seed + i), a list of N
@@ -123,19 +125,18 @@ class PathFollowVectorEnv(VectorEnv):
         resetting = self._autoreset & (self.autoreset_mode == AutoresetMode.NEXT_STEP)
         moving = ~resetting
         a = _checked(actions, moving)  # before any work
-        a0, speed_cmd = a[:, 0], (a[:, 1] + 1.0) * 0.5 * first.max_speed
-        steer_cmd = a0 * first.steer_limit
+        a0, speed_cmd, steer_cmd = self._a0, self._speed_cmd, self._steer_cmd  # the state's arrays, in place
+        a0[:] = a[:, 0]
+        speed_cmd[:] = (a[:, 1] + 1.0) * 0.5 * first.max_speed
+        steer_cmd[:] = a0 * first.steer_limit
         for i in np.flatnonzero(resetting):
             self._restart(i)
         idx = np.flatnonzero(moving)
         self._t[idx] += 1.0 / first.control_hz
         self._episodes.reserve(idx)
-        rewards, codes, stalled = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=np.int64), self._stalled.copy()
-        envs = (self._t, self._hint, self._rows, self._obs, self._s, self._masks, a0, self._last_a0, speed_cmd,
-                steer_cmd, self._stalled, rewards, codes, stalled)
-        done = self._plants().advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving, PERIOD,
-                                      (self._course, envs, self._episodes.arrays()))
-        self._episodes.plant_status(idx, self._t[idx], self._masks[idx])
+        self._rewards[:], self._codes[:], self._stalled_after[:] = 0.0, 0, self._stalled
+        done = self._plants().advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving, PERIOD, self._state())
+        rewards, codes, stalled = self._rewards.copy(), self._codes, self._stalled_after
         reasons = self._reasons(idx, done, codes, stalled)
         terminated = reasons.astype(bool)  # a reason (an object array: None is False)
         failed = terminated & (reasons != "course_end")
@@ -228,6 +229,16 @@ class PathFollowVectorEnv(VectorEnv):
             if has_event.any():
                 out["event"], out["_event"] = detail, has_event
         return out
+
+    def _state(self) -> tuple:
+        """`agro_mj.gym.vector_steps.after_period`'s state: the same tuple while the episodes'
+        arrays stay the same."""
+        episodes = self._episodes.arrays()
+        if self._period_state is None or self._period_state[2] is not episodes:
+            envs = (self._t, self._hint, self._rows, self._obs, self._s, self._masks, self._a0, self._last_a0,
+                    self._speed_cmd, self._steer_cmd, self._stalled, self._rewards, self._codes, self._stalled_after)
+            self._period_state = (self._course, envs, episodes)
+        return self._period_state
 
     def _plants(self) -> PlantBatch:
         """The batch of the environments' plants (gathered again after a reset gave one a new

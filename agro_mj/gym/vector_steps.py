@@ -13,7 +13,7 @@ from numba import njit, prange
 
 from agro_mj.batch.plants import Period
 from agro_mj.driver import speed_at
-from agro_mj.gym.episode_events import hold_command, log_episode
+from agro_mj.gym.episode_events import hold_command, log_episode, report_bogged
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
@@ -34,19 +34,20 @@ def after_period(j, row, status, state):
     - episodes: `agro_mj.gym.episode_events.EpisodesEvents.arrays`.
 
     The episode's newest row gets the period's command (`hold_command`), the new row is
-    observed (``PathFollowEnv``'s observation, the arc length gained) and logged with it
-    (`log_episode`), and the reward and training end follow (`step_reward`, `training_end`)."""
+    observed (``PathFollowEnv``'s observation, the arc length gained), the plant's bogged report
+    kept (`report_bogged`), the row logged with its command (`log_episode`), and the reward
+    and training end follow (`step_reward`, `training_end`)."""
     points, arc, profile, bound, control_hz, weights, s_end, limits, mode = state[0]
     t, hints, rows, obs, s, masks, a0, last_a0, speed_cmd, steer_cmd, stalled, rewards, codes, stalled_after = state[1]
-    ep_rows, track, pose, n, last, window, constants, flags, sunk = state[2]
-    hold_command(j, speed_cmd[j], steer_cmd[j], mode, ep_rows, track, n)
+    episodes = state[2]
+    hold_command(j, speed_cmd[j], steer_cmd[j], mode, episodes)
     rows[j, :] = row
     v_ref = speed_at(profile, t[j])
     s_before = s[j]
     s[j], hints[j] = observation(row, points, arc, hints[j], v_ref, bound, obs[j])
     masks[j] = status[PS_BOGGED]
-    log_episode(j, t[j], row, speed_cmd[j], steer_cmd[j], mode, ep_rows, track, pose, n, last, window, constants,
-                flags, sunk)
+    report_bogged(j, t[j], masks[j], episodes)
+    log_episode(j, t[j], row, speed_cmd[j], steer_cmd[j], mode, episodes)
     rewards[j] = step_reward(obs[j], s[j] - s_before, v_ref, control_hz, a0[j], last_a0[j], weights)
     codes[j], stalled_after[j] = training_end(obs[j], s[j], s_end, speed_cmd[j], stalled[j], 1.0 / control_hz,
                                               limits[0], limits[1], limits[2])
