@@ -181,20 +181,23 @@ class EpisodesEvents:
 
     def first(self, idx: np.ndarray) -> list:
         """The first terminal event (or None) of each episode in ``idx``, as `EpisodeEvents.first`."""
-        if not len(idx):
-            return []
-        runs = [self.runs[i] for i in idx.tolist()]
+        found = self.found(idx)
+        return [found.get(i) for i in idx.tolist()]
+
+    def found(self, idx: np.ndarray) -> dict:
+        """{episode: its first terminal event} of the episodes in ``idx`` that have one (`first`)."""
         flags = self._flags[idx] | ~np.isnan(self._bogged_t[idx]) | self._ended[idx]
         sunk = self._sunk[idx] & ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
         if sunk.any():
+            runs = [self.runs[i] for i in idx.tolist()]
             last = events.Rows(self._last[idx], LAST_COLUMNS)
             flags |= resting(last, sunk, runs[0].vehicle, [r.terrain for r in runs])
-        n = self._n[idx]
-        found: list = [None] * len(idx)
-        for k in np.flatnonzero(flags):
-            i = idx[k]
-            found[k] = first_terminal(self._rows[i, :n[k]], self.runs[i], self._kernel_bogged(i))
-            self._ended[i] |= found[k] is not None
+        found = {}
+        for i in idx[flags].tolist():
+            event = first_terminal(self._rows[i, :self._n[i]], self.runs[i], self._kernel_bogged(i))
+            if event is not None:
+                found[i] = event
+                self._ended[i] = True
         return found
 
     def _kernel_bogged(self, i: int) -> tuple | None:

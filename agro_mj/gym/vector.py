@@ -178,16 +178,15 @@ class PathFollowVectorEnv(VectorEnv):
         done than asked), a terminal event, or a training end (``codes``); None where none.
         The stall time counts on where no fault and no event ended the step."""
         reasons = np.full(self.num_envs, None, dtype=object)
-        substeps = self.envs[0].substeps
-        fault = done[idx] < substeps
-        reasons[idx[fault]] = "fault"
+        fault = done[idx] < self.envs[0].substeps
+        if fault.any():
+            reasons[idx[fault]] = "fault"
         check = idx[~fault]
-        found = self._episodes.first(check)
-        for i, event in zip(check.tolist(), found):
-            self._event[i] = event
-            if event is not None:
-                reasons[i] = event.kind
-        calm = check[np.array([event is None for event in found], dtype=bool)]
+        calm = np.zeros(self.num_envs, dtype=bool)
+        calm[check] = True
+        for i, event in self._episodes.found(check).items():
+            self._event[i], reasons[i], calm[i] = event, event.kind, False
+        calm = np.flatnonzero(calm)
         self._stalled[calm] = stalled[calm]
         ends = calm[codes[calm] != NO_END]
         reasons[ends] = _END_REASONS[codes[ends]]
@@ -211,9 +210,7 @@ class PathFollowVectorEnv(VectorEnv):
         every = np.ones(n, dtype=np.bool_)
         infos = {"t": self._t.copy(), "s": self._s.copy()}
         infos.update({key: self._rows[:, c].copy() for key, c in _INFO_ROWS.items()})
-        bogged = np.full(n, None, dtype=object)
-        for i, mask in enumerate(self._masks.tolist()):
-            bogged[i] = list(_BOGGED[mask])
+        bogged = np.fromiter((list(_BOGGED[mask]) for mask in self._masks.tolist()), dtype=object, count=n)
         infos.update(soil=self._soil.copy(), terrain=self._terrain.copy(), bogged=bogged)
         out = {}
         for key, value in infos.items():
