@@ -1,6 +1,6 @@
 """The reward and the training ends of one environment step (`agro_mj.gym.path_follow`'s rules,
-compiled: the single environment calls them for its step, the vectorised environment for all
-its environments in one call, `agro_mj.gym.vector_steps`)."""
+compiled: the single environment calls them for its step, the vectorised environment for each
+robot on its thread after its physics, `agro_mj.gym.vector_steps`)."""
 
 from __future__ import annotations
 

@@ -5,12 +5,13 @@
 
 `PathFollowVectorEnv` holds N `agro_mj.gym.path_follow.PathFollowEnv` (same keywords, each
 with its own plant: its own ``MjData`` or analytic state), which reset themselves (the
-randomisation, a new plant), and steps all of them as arrays: the physics in one batched call
-(`agro_mj.batch.plants.PlantBatch`: numba ``prange`` over robots, ``threads`` of them), the
-plant rows and observations in one compiled call, the rewards and the training ends in another
-(`agro_mj.gym.vector_steps`, by the single environment's functions), the terminal events of
-`agro_mj.run.events` screened over all episodes at once (`agro_mj.gym.episode_events.
-EpisodesEvents`: ``detect`` only where a rule may hold), and the infos built as arrays.
+randomisation, a new plant), and steps all of them in one batched call
+(`agro_mj.batch.plants.PlantBatch` with `agro_mj.gym.vector_steps.PERIOD`: numba ``prange``
+over robots, ``threads`` of them), where each robot's physics is followed on its thread by
+its observation, its reward and training end (the single environment's functions), its
+episode's row logged and the terminal events of `agro_mj.run.events` screened
+(`agro_mj.gym.episode_events.EpisodesEvents`: ``detect`` only where a rule may hold); the
+ends and the infos are then built as arrays.
 Environment i of the vector gives what the single environment gives for the same seed and
 actions (tested against Gymnasium's ``SyncVectorEnv``); the vector keeps the episodes' state,
 its `envs` are not stepped themselves.
