@@ -1,12 +1,11 @@
-"""One control period of many plants in one compiled parallel call (`advance_plants`): the
-vectorised Gymnasium environment's physics.
+"""One control period of many plants in one compiled parallel call: the vectorised Gymnasium
+environment's physics.
 
-Each plant's command is set as `agro_mj.plants.base.TyreSoilPlant.advance` sets it (all in
-one compiled call, `set_commands`), the physics steps of all plants whose kernels have the
-same numba types run in one call of the caller's `Period` kernel (a numba ``prange`` over the
-plants: each plant's steps, its observation row, `plant.observe()`'s, and what the caller
-does with it, on the plant's thread), and each plant then gets what ``advance`` does after its
-steps: a multibody plant's MuJoCo warning check
+All plants whose kernels have the same numba types run in one call of the caller's `Period`
+kernel (a numba ``prange`` over the plants: on each plant's thread its command set as
+`agro_mj.plants.base.TyreSoilPlant.advance` sets it (`set_command`), its steps, its
+observation row, `plant.observe()`'s, and what the caller does with it), and each plant then
+gets what ``advance`` does after its steps: a multibody plant's MuJoCo warning check
 (``check_warnings``, for the plants whose warning counts `warned` finds set: it returns the
 steps done unchanged for the others) and the ruts' dirty flag. Plants without a compiled
 integrator (the analytic plant's ODE integrators) advance one by one.
@@ -26,11 +25,12 @@ from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER
 
 
 class Period(NamedTuple):
-    """What a batched period runs for each plant j, after its command is set."""
+    """What a batched period runs for each plant j."""
 
     kernel: Callable
-    """``kernel(robots, members, n, active, done, states)``, compiled, parallel over m: if
-    ``active[m]``, plant j = ``members[m]`` (``robots[m]``, `step_args`) advances n steps
+    """``kernel(robots, members, n, steer, speed, mode, active, done, states)``, compiled,
+    parallel over m: if ``active[m]``, plant j = ``members[m]`` (``robots[m]``, `step_args`)
+    gets its command (`set_command` of ``steer[j]``, ``speed[j]``, ``mode``), advances n steps
     (`agro_mj.plants.loop_contract.plant_advance`, the steps done into ``done[m]``), writes its
     observation row (`plant_observe`) and calls ``after(j, row, status, states[0])``
     (``states``: a typed list of the one ``state``, as a parallel kernel takes no tuple of
@@ -43,20 +43,17 @@ class Period(NamedTuple):
 
 def step_args(plant) -> tuple | None:
     """A plant's robot for a `Period` kernel: (kernel bundle (`agro_mj.plants.loop_contract.
-    LoopArgs.kernel`), observation row, status), or None (no compiled integrator)."""
+    LoopArgs.kernel`), observation row, status, command array), or None (no compiled
+    integrator)."""
     args = plant.loop_args()
-    return None if args is None else (args.kernel, args.obs, plant.status)
+    return None if args is None else (args.kernel, args.obs, plant.status, plant.cmd)
 
 
 @njit(cache=True)
-def set_commands(cmds, members, steer, speed, mode, which):
-    """The command (``steer[j]`` [rad], ``speed[j]`` [m/s], ``mode``) into ``cmds[m]``, the
-    command array of plant j = ``members[m]``, where ``which[j]``."""
-    for m in range(members.size):
-        j = members[m]
-        if which[j]:
-            cmd = cmds[m]
-            cmd[CMD_STEER], cmd[CMD_MODE], cmd[CMD_SPEED] = steer[j], mode, speed[j]
+def set_command(cmd, steer, speed, mode):
+    """The command (``steer`` [rad], ``speed`` [m/s], ``mode``) into a plant's command array
+    ``cmd``, as `agro_mj.plants.base.TyreSoilPlant.advance` sets it."""
+    cmd[CMD_STEER], cmd[CMD_MODE], cmd[CMD_SPEED] = steer, mode, speed
 
 
 @njit(cache=True)
@@ -91,8 +88,6 @@ class PlantBatch:
         # per kind of plant: one call (the plants' indices, their arguments as a typed list)
         self.calls = [(name, np.array(js), robot_list(args)) for (name, _), (js, args) in groups.items()]
         compiled = [j for js, _ in groups.values() for j in js]
-        self._compiled = np.array(compiled, dtype=np.int64)
-        self._cmds = robot_list([self.plants[j].cmd for j in compiled]) if compiled else None
         self._multibody = np.array([j for j in compiled if self.plants[j].name == "multibody"], dtype=np.int64)
         self._counts = robot_list([self.plants[j].warnings for j in self._multibody]) if self._multibody.size else None
         self._datas = [self.plants[j].data for j in self._multibody]  # their MjData (the time before a period)
@@ -106,8 +101,6 @@ class PlantBatch:
         (pass the same tuple while its arrays stay the same: its typed list is built once);
         returns the steps each did (0 for the others)."""
         done = np.zeros(len(self.plants), dtype=np.int64)
-        if self._cmds is not None:
-            set_commands(self._cmds, self._compiled, steer, speed, mode, which)
         t0 = [data.time for data in self._datas]
         if self.calls and state is not self._state:
             self._state, self._states = state, robot_list([state])  # the same state, the same typed list
@@ -116,7 +109,7 @@ class PlantBatch:
                 active = which[members]
                 if active.any():
                     out = np.zeros(len(members), dtype=np.int64)
-                    quietly(period.kernel, robots, members, n, active, out, self._states)
+                    quietly(period.kernel, robots, members, n, steer, speed, mode, active, out, self._states)
                     done[members] = out
         for j in self.alone:
             if which[j]:

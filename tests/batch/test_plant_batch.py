@@ -9,7 +9,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from agro_mj.batch.plants import Period, PlantBatch
+from agro_mj.batch.plants import Period, PlantBatch, set_command
 from agro_mj.physics.drivetrain import MODE_DRIVE
 from agro_mj.plants.loop_contract import plant_advance, plant_observe
 from agro_mj.run.description import describe
@@ -40,13 +40,15 @@ def _keep(j, row, status, state):
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def _kept_period(robots, members, n, active, done, states):
+def _kept_period(robots, members, n, steer, speed, mode, active, done, states):
     for m in prange(done.shape[0]):
         if active[m]:
-            kernel, row, status = robots[np.int64(m)]
+            kernel, row, status, cmd = robots[np.int64(m)]
+            j = members[m]
+            set_command(cmd, steer[j], speed[j], mode)
             done[m] = plant_advance(n, kernel)
             plant_observe(kernel)
-            _keep(members[m], row, status, states[0])
+            _keep(j, row, status, states[0])
 
 
 def test_a_batched_period_equals_each_plants_own_advance():
