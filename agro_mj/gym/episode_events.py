@@ -152,11 +152,11 @@ class EpisodesEvents:
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
             self._constants[i] = screen_constants(episode.run.vehicle, episode.run.terrain)
-        gather_episode(i, self.arrays())
         reported = episode.kernel_bogged
         self._bogged_t[i] = np.nan if reported is None else reported[0]
         self._bogged_mask[i] = 0 if reported is None else sum(1 << WHEELS.index(w) for w in reported[1])
         self._ended[i] = False
+        gather_episode(i, self.arrays())
 
     def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode) -> None:
         """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`;
@@ -186,9 +186,10 @@ class EpisodesEvents:
 
     def found(self, idx: np.ndarray) -> dict:
         """{episode: its first terminal event} of the episodes in ``idx`` that have one (`first`)."""
-        flags = self._flags[idx] | ~np.isnan(self._bogged_t[idx]) | self._ended[idx]
-        sunk = self._sunk[idx] & ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
+        flags = self._flags[idx] | self._ended[idx]
+        sunk = self._sunk[idx]
         if sunk.any():
+            sunk &= ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
             runs = [self.runs[i] for i in idx.tolist()]
             last = events.Rows(self._last[idx], LAST_COLUMNS)
             flags |= resting(last, sunk, runs[0].vehicle, [r.terrain for r in runs])
@@ -232,7 +233,8 @@ def hold_command(i, speed_cmd, steer_cmd, mode, episodes):
 @njit(cache=True)
 def report_bogged(i, t, mask, episodes):
     """The plant's bogged-wheel ``mask`` after a period of episode i ending at ``t`` [s]
-    (`EpisodeEvents.plant_status`): the first report is kept."""
+    (`EpisodeEvents.plant_status`): the first report is kept (the episode's screen flags it
+    from its next `gather_episode`, which `log_episode` calls)."""
     bogged_t, bogged_mask = episodes[9], episodes[10]
     if mask != 0 and np.isnan(bogged_t[i]):
         bogged_t[i], bogged_mask[i] = t, mask
@@ -265,7 +267,8 @@ def gather_episode(i, episodes):
     """Episode i's screen (``episodes``: `EpisodesEvents.arrays`): its two newest rows into
     the last rows (`LAST_COLUMNS`) and the window of its newest rows into the windows
     (`WINDOW_COLUMNS`; a window longer than the episode repeats its first row, with no travel
-    from it to itself), screened (`screen_episode`: the screen flag, the sunk rows)."""
+    from it to itself), screened (`screen_episode`: the screen flag, also set by a bogged
+    report, `report_bogged`; the sunk rows)."""
     rows, track, n, last, window, constants, flags, sunk = (episodes[0], episodes[1], episodes[3], episodes[4],
                                                             episodes[5], episodes[6], episodes[7], episodes[8])
     m = n[i]
@@ -280,4 +283,4 @@ def gather_episode(i, episodes):
             window[i, c, r] = track[c, i, row]
         if r + 1 < span and max(m - span + r + 1, 0) == row:
             window[i, -1, r] = 0.0
-    flags[i] = screen_episode(last[i], window[i], m <= span, constants[i], sunk[i])
+    flags[i] = screen_episode(last[i], window[i], m <= span, constants[i], sunk[i]) or not np.isnan(episodes[9][i])

@@ -47,6 +47,9 @@ MAX_ENVS = 4096
 _INFO_ROWS = {"x": OBSERVATION_INDEX["x"], "y": OBSERVATION_INDEX["y"], "yaw": OBSERVATION_INDEX["yaw"],
               "speed": OBSERVATION_INDEX["vx"]}
 """The infos taken from the plant row (`PathFollowEnv`'s info)."""
+_INFO_FLOATS = ("t", "s", *_INFO_ROWS)
+"""The float infos: the time, the arc length and `_INFO_ROWS`."""
+_INFO_COLUMNS = np.array(list(_INFO_ROWS.values()))
 _END_REASONS = np.array(END_REASONS, dtype=object)
 """`END_REASONS` indexed by an array of end codes."""
 _BOGGED = [tuple(bogged_wheels(mask)) for mask in range(1 << len(WHEELS))]
@@ -180,14 +183,15 @@ class PathFollowVectorEnv(VectorEnv):
         The stall time counts on where no fault and no event ended the step."""
         reasons = np.full(self.num_envs, None, dtype=object)
         fault = done[idx] < self.envs[0].substeps
+        calm = idx
         if fault.any():
             reasons[idx[fault]] = "fault"
-        check = idx[~fault]
-        calm = np.zeros(self.num_envs, dtype=bool)
-        calm[check] = True
-        for i, event in self._episodes.found(check).items():
-            self._event[i], reasons[i], calm[i] = event, event.kind, False
-        calm = np.flatnonzero(calm)
+            calm = idx[~fault]
+        found = self._episodes.found(calm)
+        if found:
+            for i, event in found.items():
+                self._event[i], reasons[i] = event, event.kind
+            calm = calm[np.isin(calm, list(found), invert=True)]
         self._stalled[calm] = stalled[calm]
         ends = calm[codes[calm] != NO_END]
         reasons[ends] = _END_REASONS[codes[ends]]
@@ -208,14 +212,16 @@ class PathFollowVectorEnv(VectorEnv):
         """The vector's info, key by key as Gymnasium's ``_add_info`` builds it from each
         environment's `_info` (``reasons``: each environment's end, or None)."""
         n = self.num_envs
-        every = np.ones(n, dtype=np.bool_)
-        infos = {"t": self._t.copy(), "s": self._s.copy()}
-        infos.update({key: self._rows[:, c].copy() for key, c in _INFO_ROWS.items()})
+        floats = np.empty((len(_INFO_FLOATS), n))  # one array for the float infos, one row each
+        floats[0], floats[1] = self._t, self._s
+        floats[2:] = self._rows[:, _INFO_COLUMNS].T
+        infos = dict(zip(_INFO_FLOATS, floats))
         bogged = np.fromiter((list(_BOGGED[mask]) for mask in self._masks.tolist()), dtype=object, count=n)
         infos.update(soil=self._soil.copy(), terrain=self._terrain.copy(), bogged=bogged)
+        every = np.ones((len(infos), n), dtype=np.bool_)
         out = {}
-        for key, value in infos.items():
-            out[key], out[f"_{key}"] = value, every.copy()
+        for (key, value), mask in zip(infos.items(), every):
+            out[key], out[f"_{key}"] = value, mask
         has_reason = reasons.astype(bool)
         if has_reason.any():
             out["reason"], out["_reason"] = reasons.copy(), has_reason
