@@ -3,7 +3,7 @@ environment's physics.
 
 All plants whose kernels have the same numba types run in one call of the caller's `Period`
 kernel (a numba ``prange`` over the plants: on each plant's thread its command set as
-`agro_mj.plants.base.TyreSoilPlant.advance` sets it (`set_command`), its steps, its
+`agro_mj.plants.base.TyreSoilPlant.advance` sets it, its steps, its
 observation row, `plant.observe()`'s, and what the caller does with it), and each plant then
 gets what ``advance`` does after its steps: a multibody plant's MuJoCo warning check
 (``check_warnings``, for the plants whose warning counts `warned` finds set: it returns the
@@ -21,7 +21,8 @@ import numpy as np
 from numba import njit
 
 from agro_mj.batch.kernels import launch, quietly, robot_list
-from agro_mj.plants.layout import CMD_MODE, CMD_SPEED, CMD_STEER
+from agro_mj.plants.loop_contract import plant_advance, plant_observe
+from agro_mj.run.loop import set_command
 
 
 class Period(NamedTuple):
@@ -30,9 +31,8 @@ class Period(NamedTuple):
     kernel: Callable
     """``kernel(robots, members, n, steer, speed, mode, active, done, states)``, compiled,
     parallel over m: if ``active[m]``, plant j = ``members[m]`` (``robots[m]``, `step_args`)
-    gets its command (`set_command` of ``steer[j]``, ``speed[j]``, ``mode``), advances n steps
-    (`agro_mj.plants.loop_contract.plant_advance`, the steps done into ``done[m]``), writes its
-    observation row (`plant_observe`) and calls ``after(j, row, status, states[0])``
+    advances a period (`advance_robot` with ``steer[j]``, ``speed[j]``, ``mode``; the steps
+    done into ``done[m]``) and calls ``after(j, row, status, states[0])``
     (``states``: a typed list of the one ``state``, as a parallel kernel takes no tuple of
     mixed types)."""
     after: Callable
@@ -50,10 +50,15 @@ def step_args(plant) -> tuple | None:
 
 
 @njit(cache=True)
-def set_command(cmd, steer, speed, mode):
-    """The command (``steer`` [rad], ``speed`` [m/s], ``mode``) into a plant's command array
-    ``cmd``, as `agro_mj.plants.base.TyreSoilPlant.advance` sets it."""
-    cmd[CMD_STEER], cmd[CMD_MODE], cmd[CMD_SPEED] = steer, mode, speed
+def advance_robot(robot, n, steer, speed, mode) -> int:
+    """One period of a `Period` kernel's robot (`step_args`): its command (``steer`` [rad],
+    ``speed`` [m/s], ``mode``) set as the run loop sets it (`agro_mj.run.loop.set_command`), n
+    physics steps (`plant_advance`) and its observation row (`plant_observe`); the steps done."""
+    kernel = robot[0]
+    set_command(robot[3], speed, steer, mode)
+    done = plant_advance(n, kernel)
+    plant_observe(kernel)
+    return done
 
 
 @njit(cache=True)

@@ -14,6 +14,7 @@ it with the next one.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -24,6 +25,7 @@ from agro_mj.run import events
 from agro_mj.run.event_screen import (LAST_COLUMNS, N_CONSTANTS, WINDOW_COLUMNS, resting, screen_constants,
                                       screen_episode)
 from agro_mj.run.result import Event
+from agro_mj.run.travel import forward_step, forward_travel
 
 NAMES = ("t", *PLANT_COLUMNS, "speed_cmd", "steer_cmd", "mode")
 """The columns of the episode's rows: time [s], a plant's observation row, the commands."""
@@ -94,6 +96,33 @@ _POSE = np.array([_COLUMN["x"], _COLUMN["y"], _COLUMN["yaw"]])
 """The columns of `NAMES` the forward travel reads (x, y, yaw)."""
 
 
+class EpisodeArrays(NamedTuple):
+    """The arrays of `EpisodesEvents`, indexed by episode i (the compiled functions' ``episodes``)."""
+
+    rows: np.ndarray
+    """(N, rows, `NAMES`): each episode's rows."""
+    track: np.ndarray
+    """(`WINDOW_COLUMNS`, N, rows): the stuck screen's columns of each row, the travel to the next."""
+    pose: np.ndarray
+    """(3, N): (x [m], y [m], yaw [rad]) of each episode's newest row."""
+    n: np.ndarray
+    """(N,): the rows of each episode."""
+    last: np.ndarray
+    """(N, 2, `LAST_COLUMNS`): each episode's two newest rows."""
+    window: np.ndarray
+    """(N, `WINDOW_COLUMNS`, rows): the stuck screen's window of each episode."""
+    constants: np.ndarray
+    """(N, `N_CONSTANTS`): each episode's `screen_constants`."""
+    flags: np.ndarray
+    """(N,): whether its newest rows may hold an event (`screen_episode`, or a bogged report)."""
+    sunk: np.ndarray
+    """(N, 2): whether each of its two newest rows is sunk (`screen_episode`)."""
+    bogged_t: np.ndarray
+    """(N,): the time [s] of the plant's first bogged report (NaN: none) ..."""
+    bogged_mask: np.ndarray
+    """(N,): ... and its bogged-wheel mask."""
+
+
 class EpisodesEvents:
     """The rows of N episodes, (N, rows, `NAMES`), and the first terminal event of each
     (`first`), screened (module docstring). ``rate``: rows per second [Hz] (the window of the
@@ -107,56 +136,46 @@ class EpisodesEvents:
     the robot's thread, after its physics)."""
 
     def __init__(self, n: int, rate: float, rows: int):
-        self._rows = np.empty((n, max(int(rows), 2), len(NAMES)))
-        self._track = np.zeros((len(WINDOW_COLUMNS), n, self._rows.shape[1]))
-        self._pose = np.zeros((3, n))  # (x, y, yaw) of each episode's newest row
-        self._n = np.zeros(n, dtype=np.int64)
+        capacity = max(int(rows), 2)
         span = math.ceil(events.STUCK_TIME * rate) + 3  # rows of the stuck screen's window
-        self._last = np.zeros((n, 2, len(_LAST)))  # each episode's two newest rows (LAST_COLUMNS)
-        self._window = np.zeros((n, len(WINDOW_COLUMNS), span))  # its window (WINDOW_COLUMNS, rows)
-        self._constants = np.zeros((n, N_CONSTANTS))  # its screen_constants
-        self._flags = np.zeros(n, dtype=bool)  # its screen_episode
-        self._sunk = np.zeros((n, 2), dtype=bool)  # its two newest rows sunk (screen_episode)
-        self._bogged_t = np.full(n, np.nan)  # time [s] of the plant's first bogged report (NaN: none) ...
-        self._bogged_mask = np.zeros(n, dtype=np.int64)  # ... and its bogged-wheel mask
+        self._a = EpisodeArrays(
+            rows=np.empty((n, capacity, len(NAMES))), track=np.zeros((len(WINDOW_COLUMNS), n, capacity)),
+            pose=np.zeros((3, n)), n=np.zeros(n, dtype=np.int64), last=np.zeros((n, 2, len(_LAST))),
+            window=np.zeros((n, len(WINDOW_COLUMNS), span)), constants=np.zeros((n, N_CONSTANTS)),
+            flags=np.zeros(n, dtype=bool), sunk=np.zeros((n, 2), dtype=bool), bogged_t=np.full(n, np.nan),
+            bogged_mask=np.zeros(n, dtype=np.int64))
         self.runs: list = [None] * n
         self._ended = np.zeros(n, dtype=bool)  # a terminal event found: detect on every later check
-        self._arrays = self._gathered()
 
-    def arrays(self) -> tuple:
-        """(rows, track, pose, row counts, last rows, windows, screen constants, screen flags,
-        sunk rows, first bogged reports' times and masks): the arrays the compiled functions
-        write; the same tuple until `reserve` grows them."""
-        return self._arrays
-
-    def _gathered(self) -> tuple:
-        return (self._rows, self._track, self._pose, self._n, self._last, self._window, self._constants, self._flags,
-                self._sunk, self._bogged_t, self._bogged_mask)
+    def arrays(self) -> EpisodeArrays:
+        """The arrays the compiled functions write: the same tuple until `reserve` grows them."""
+        return self._a
 
     def reserve(self, idx: np.ndarray) -> None:
         """Room for one more row of each episode in ``idx``."""
-        if (self._n[idx] == self._rows.shape[1]).any():
+        if (self._a.n[idx] == self._a.rows.shape[1]).any():
             self._grow()
 
     def restart(self, i: int, episode: EpisodeEvents) -> None:
         """Episode i starts again as ``episode`` (a single environment's, just reset) has."""
         rows = episode.rows
-        while len(rows) > self._rows.shape[1]:
+        while len(rows) > self._a.rows.shape[1]:
             self._grow()
-        self._rows[i, :len(rows)] = rows
-        self._track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
-        self._track[-1, i, :len(rows)] = 0.0
-        self._track[-1, i, :len(rows) - 1] = events.forward_travel(*rows[:, _POSE].T)
-        self._pose[:, i] = rows[-1, _POSE]
-        self._n[i] = len(rows)
+        a = self._a
+        a.rows[i, :len(rows)] = rows
+        a.track[:-1, i, :len(rows)] = rows[:, _TRACKED].T
+        a.track[-1, i, :len(rows)] = 0.0
+        a.track[-1, i, :len(rows) - 1] = forward_travel(*rows[:, _POSE].T)
+        a.pose[:, i] = rows[-1, _POSE]
+        a.n[i] = len(rows)
         if self.runs[i] is not episode.run:
             self.runs[i] = episode.run
-            self._constants[i] = screen_constants(episode.run.vehicle, episode.run.terrain)
+            a.constants[i] = screen_constants(episode.run.vehicle, episode.run.terrain)
         reported = episode.kernel_bogged
-        self._bogged_t[i] = np.nan if reported is None else reported[0]
-        self._bogged_mask[i] = 0 if reported is None else sum(1 << WHEELS.index(w) for w in reported[1])
+        a.bogged_t[i] = np.nan if reported is None else reported[0]
+        a.bogged_mask[i] = 0 if reported is None else sum(1 << WHEELS.index(w) for w in reported[1])
         self._ended[i] = False
-        gather_episode(i, self.arrays())
+        gather_episode(i, a)
 
     def command(self, idx: np.ndarray, speed_cmd: np.ndarray, steer_cmd: np.ndarray, mode) -> None:
         """The commands the policy gave episodes ``idx`` at their last rows (`EpisodeEvents.command`;
@@ -186,16 +205,17 @@ class EpisodesEvents:
 
     def found(self, idx: np.ndarray) -> dict:
         """{episode: its first terminal event} of the episodes in ``idx`` that have one (`first`)."""
-        flags = self._flags[idx] | self._ended[idx]
-        sunk = self._sunk[idx]
+        a = self._a
+        flags = a.flags[idx] | self._ended[idx]
+        sunk = a.sunk[idx]
         if sunk.any():
             sunk &= ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
             runs = [self.runs[i] for i in idx.tolist()]
-            last = events.Rows(self._last[idx], LAST_COLUMNS)
+            last = events.Rows(a.last[idx], LAST_COLUMNS)
             flags |= resting(last, sunk, runs[0].vehicle, [r.terrain for r in runs])
         found = {}
         for i in idx[flags].tolist():
-            event = first_terminal(self._rows[i, :self._n[i]], self.runs[i], self._kernel_bogged(i))
+            event = first_terminal(a.rows[i, :a.n[i]], self.runs[i], self._kernel_bogged(i))
             if event is not None:
                 found[i] = event
                 self._ended[i] = True
@@ -203,13 +223,13 @@ class EpisodesEvents:
 
     def _kernel_bogged(self, i: int) -> tuple | None:
         """Episode i's `EpisodeEvents.kernel_bogged`."""
-        t = self._bogged_t[i]
-        return None if np.isnan(t) else (float(t), bogged_wheels(int(self._bogged_mask[i])))
+        t = self._a.bogged_t[i]
+        return None if np.isnan(t) else (float(t), bogged_wheels(int(self._a.bogged_mask[i])))
 
     def _grow(self) -> None:
-        self._rows = np.concatenate([self._rows, np.empty_like(self._rows)], axis=1)
-        self._track = np.concatenate([self._track, np.zeros_like(self._track)], axis=2)
-        self._arrays = self._gathered()
+        rows, track = self._a.rows, self._a.track
+        self._a = self._a._replace(rows=np.concatenate([rows, np.empty_like(rows)], axis=1),
+                                   track=np.concatenate([track, np.zeros_like(track)], axis=2))
 
 
 @njit(cache=True)
@@ -224,7 +244,7 @@ def command_episode(i, speed_cmd, steer_cmd, mode, episodes):
 def hold_command(i, speed_cmd, steer_cmd, mode, episodes):
     """The command (``speed_cmd`` [m/s], ``steer_cmd`` [rad], ``mode``) into episode i's newest
     row, the one it holds after that row (its screen is stale until `gather_episode`)."""
-    rows, track, n = episodes[0], episodes[1], episodes[3]
+    rows, track, n = episodes.rows, episodes.track, episodes.n
     p = n[i] - 1
     rows[i, p, -3], rows[i, p, -2], rows[i, p, -1] = speed_cmd, steer_cmd, mode
     track[_MODE, i, p], track[_SPEED_CMD, i, p] = mode, speed_cmd
@@ -235,7 +255,7 @@ def report_bogged(i, t, mask, episodes):
     """The plant's bogged-wheel ``mask`` after a period of episode i ending at ``t`` [s]
     (`EpisodeEvents.plant_status`): the first report is kept (the episode's screen flags it
     from its next `gather_episode`, which `log_episode` calls)."""
-    bogged_t, bogged_mask = episodes[9], episodes[10]
+    bogged_t, bogged_mask = episodes.bogged_t, episodes.bogged_mask
     if mask != 0 and np.isnan(bogged_t[i]):
         bogged_t[i], bogged_mask[i] = t, mask
 
@@ -246,7 +266,7 @@ def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, episodes):
     `reserve`d): its new row (``t`` [s], ``plant_row``, the command held after it) after its
     newest, the `_TRACKED` columns into the track with the forward travel to it from the
     newest row (`forward_step`; 0 from the new one), its pose; its screen gathered."""
-    rows, track, pose, n = episodes[0], episodes[1], episodes[2], episodes[3]
+    rows, track, pose, n = episodes.rows, episodes.track, episodes.pose, episodes.n
     p = n[i]
     row = rows[i, p]
     row[0] = t
@@ -256,7 +276,7 @@ def log_episode(i, t, plant_row, speed_cmd, steer_cmd, mode, episodes):
         track[c, i, p] = row[_TRACKED[c]]
     track[-1, i, p] = 0.0
     x, y, yaw = row[_POSE[0]], row[_POSE[1]], row[_POSE[2]]
-    track[-1, i, p - 1] = events.forward_step(pose[0, i], pose[1, i], pose[2, i], x, y)
+    track[-1, i, p - 1] = forward_step(pose[0, i], pose[1, i], pose[2, i], x, y)
     pose[0, i], pose[1, i], pose[2, i] = x, y, yaw
     n[i] = p + 1
     gather_episode(i, episodes)
@@ -269,8 +289,7 @@ def gather_episode(i, episodes):
     (`WINDOW_COLUMNS`; a window longer than the episode repeats its first row, with no travel
     from it to itself), screened (`screen_episode`: the screen flag, also set by a bogged
     report, `report_bogged`; the sunk rows)."""
-    rows, track, n, last, window, constants, flags, sunk = (episodes[0], episodes[1], episodes[3], episodes[4],
-                                                            episodes[5], episodes[6], episodes[7], episodes[8])
+    rows, track, n, last, window = episodes.rows, episodes.track, episodes.n, episodes.last, episodes.window
     m = n[i]
     for r in range(2):
         row = max(m - 2 + r, 0)
@@ -283,4 +302,5 @@ def gather_episode(i, episodes):
             window[i, c, r] = track[c, i, row]
         if r + 1 < span and max(m - span + r + 1, 0) == row:
             window[i, -1, r] = 0.0
-    flags[i] = screen_episode(last[i], window[i], m <= span, constants[i], sunk[i]) or not np.isnan(episodes[9][i])
+    screened = screen_episode(last[i], window[i], m <= span, episodes.constants[i], episodes.sunk[i])
+    episodes.flags[i] = screened or not np.isnan(episodes.bogged_t[i])

@@ -11,13 +11,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from agro_mj.batch.plants import Period, set_command
+from agro_mj.batch.plants import Period, advance_robot
 from agro_mj.driver import speed_at
 from agro_mj.gym.episode_events import hold_command, log_episode, report_bogged
 from agro_mj.gym.outcome import step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
-from agro_mj.plants.loop_contract import plant_advance, plant_observe
 
 
 @njit(cache=True)
@@ -55,16 +54,13 @@ def after_period(j, row, status, state):
 
 @njit(cache=True, parallel=True, nogil=True)
 def period_batch(robots, members, n, steer, speed, mode, active, done, states):
-    """`PERIOD`'s kernel (`agro_mj.batch.plants.Period.kernel`): each active robot's command,
-    its n steps, its observation row and `after_period`, on numba's threads."""
+    """`PERIOD`'s kernel (`agro_mj.batch.plants.Period.kernel`): each active robot's period
+    (`advance_robot`) and `after_period`, on numba's threads."""
     for m in prange(done.shape[0]):
         if active[m]:
-            kernel, row, status, cmd = robots[np.int64(m)]
-            j = members[m]
-            set_command(cmd, steer[j], speed[j], mode)
-            done[m] = plant_advance(n, kernel)
-            plant_observe(kernel)
-            after_period(j, row, status, states[0])
+            robot, j = robots[np.int64(m)], members[m]
+            done[m] = advance_robot(robot, n, steer[j], speed[j], mode)
+            after_period(j, robot[1], robot[2], states[0])
 
 
 PERIOD = Period(period_batch, after_period)

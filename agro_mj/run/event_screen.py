@@ -50,7 +50,7 @@ LAST_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw", "mode", *(f"{signal}_{w}"
 """The columns the screen reads of the two newest rows (detect's names)."""
 WINDOW_COLUMNS = ("t", "mode", "speed_cmd", "travel")
 """The columns the ``stuck`` screen reads over its window: detect's, and ``travel``, the forward
-travel [m] from each row to the next (`agro_mj.run.events.forward_travel`; 0 from the newest
+travel [m] from each row to the next (`agro_mj.run.travel.forward_travel`; 0 from the newest
 row, and from a repeated first row to itself)."""
 _X, _Y, _ROLL, _PITCH, _YAW, _MODE = (LAST_COLUMNS.index(c) for c in ("x", "y", "roll", "pitch", "yaw", "mode"))
 _FZ, _SINK = LAST_COLUMNS.index("fz_fl"), LAST_COLUMNS.index("sinkage_fl")

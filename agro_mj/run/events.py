@@ -43,11 +43,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, vectorize
 
 from agro_mj.constants import WHEELS
 from agro_mj.physics.drivetrain import MODE_BRAKE, MODE_DRIVE
 from agro_mj.run.result import Event
+from agro_mj.run.travel import forward_travel
 from agro_mj.vehicle.statics import rotation
 
 TERMINAL_EVENTS = ("rolled_over", "bogged_down", "sliding", "left_terrain", "stuck")
@@ -354,32 +354,6 @@ def traction_limited(table, vehicle) -> Event | None:
 def driving_rows(table) -> np.ndarray:
     """Rows where the driver commands driving at `STUCK_MIN_COMMAND` or more (``stuck``)."""
     return (table["mode"] == MODE_DRIVE) & (table["speed_cmd"] >= STUCK_MIN_COMMAND)  # NaN: no command
-
-
-def forward_travel(x, y, yaw) -> np.ndarray:
-    """The travel [m] forward along the heading from each row to the next, along the last axis
-    (`forward_step` of each pair of rows)."""
-    with np.errstate(invalid="ignore"):  # the test of a non-finite travel, not an error
-        return _forward_steps(x[..., :-1], y[..., :-1], yaw[..., :-1], x[..., 1:], y[..., 1:])
-
-
-@njit(cache=True)
-def forward_step(x0, y0, yaw0, x1, y1) -> float:
-    """The travel [m] forward along the heading ``yaw0`` [rad] from (x0, y0) to (x1, y1) [m]
-    (a robot dragged backward makes no progress); not finite: as ``np.nan_to_num`` (NaN 0, an
-    infinity the largest float of its sign)."""
-    forward = (x1 - x0) * math.cos(yaw0) + (y1 - y0) * math.sin(yaw0)
-    if math.isnan(forward):
-        return 0.0
-    return forward if math.isfinite(forward) else math.copysign(_LARGEST, forward)
-
-
-_LARGEST = float(np.finfo(np.float64).max)
-
-
-@vectorize(["float64(float64, float64, float64, float64, float64)"], cache=True)
-def _forward_steps(x0, y0, yaw0, x1, y1):
-    return forward_step(x0, y0, yaw0, x1, y1)
 
 
 def _no_progress(table, window: float, fraction: float, speed: float | None = None,

@@ -104,7 +104,9 @@ def _copy_into(rows, i, values):
 
 
 @njit(cache=True)
-def _set_command(cmd, speed, steer, mode):
+def set_command(cmd, speed, steer, mode):
+    """The driver's command (``speed`` [m/s], ``steer`` [rad], ``mode``) into a plant's command
+    array ``cmd`` (the compiled loops' `agro_mj.plants.base.TyreSoilPlant.advance`)."""
     cmd[CMD_STEER] = steer
     cmd[CMD_MODE] = mode
     cmd[CMD_SPEED] = speed
@@ -138,7 +140,7 @@ def plant_rows(k0, k1, n_rows, rate, substeps, t_offset, x_rear, p, i, plant, dr
         i += 1
         if stop >= 0:
             return i, k + 1, stop, 0
-        _set_command(plant.cmd, speed, steer, mode)
+        set_command(plant.cmd, speed, steer, mode)
         done = plant_advance(substeps, plant.kernel)
         _copy_into(status_log, i - 1, plant.status)
         _copy_into(warning_log, i - 1, plant.warnings)

@@ -9,9 +9,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from agro_mj.batch.plants import Period, PlantBatch, set_command
+from agro_mj.batch.plants import Period, PlantBatch, advance_robot
 from agro_mj.physics.drivetrain import MODE_DRIVE
-from agro_mj.plants.loop_contract import plant_advance, plant_observe
 from agro_mj.run.description import describe
 from agro_mj.run.simulation import make_plant
 
@@ -43,12 +42,9 @@ def _keep(j, row, status, state):
 def _kept_period(robots, members, n, steer, speed, mode, active, done, states):
     for m in prange(done.shape[0]):
         if active[m]:
-            kernel, row, status, cmd = robots[np.int64(m)]
-            j = members[m]
-            set_command(cmd, steer[j], speed[j], mode)
-            done[m] = plant_advance(n, kernel)
-            plant_observe(kernel)
-            _keep(j, row, status, states[0])
+            robot, j = robots[np.int64(m)], members[m]
+            done[m] = advance_robot(robot, n, steer[j], speed[j], mode)
+            _keep(j, robot[1], robot[2], states[0])
 
 
 def test_a_batched_period_equals_each_plants_own_advance():
