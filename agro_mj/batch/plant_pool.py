@@ -1,13 +1,12 @@
-"""Built plants kept between batched runs (`PlantPool`): a sweep's worker builds a multibody
-plant (its model copy, MjData, bundles: milliseconds) once per robot of a chunk, not once per
-run, and hands each later run the plant back in its freshly built state
+"""Built plants kept between batched runs (`PlantPool`): a sweep's worker builds a plant (a
+multibody plant's model copy and MjData, either plant's bundles: milliseconds) once per robot
+of a chunk, not once per run, and hands each later run the plant back in its freshly built state
 (`agro_mj.plants.fresh_state`), the same bits a new plant would have.
 
 A plant is reused only for a run that would build the same plant: the same plant class,
 vehicle, terrain (by identity), tyre and compiled model (by identity: their caches read an
 edited file afresh), the soil map by value, the same physics step and constructor options. A
-run with ruts or a ``plant_edit`` always gets a new plant, and so does the analytic plant
-(its constructor already settles it).
+run with ruts or a ``plant_edit`` always gets a new plant.
 """
 
 from __future__ import annotations
@@ -22,7 +21,7 @@ from agro_mj.plants.settled_starts import Same, soil_map_key
 from agro_mj.run.description import RunDescription, plant_class
 from agro_mj.tyre import MagicFormula
 
-POOLED_MODELS = ("multibody",)
+POOLED_MODELS = ("multibody", "analytic")
 """The plants a pool keeps (those with a `agro_mj.plants.fresh_state.fresh_state`)."""
 
 
@@ -48,8 +47,10 @@ class PlantPool:
             options = frozen(run.plant_kwargs())
         except TypeError:  # an option that cannot be keyed
             return None
-        if sources is None:
-            sources = (MagicFormula.shared(run.vehicle.tyre_path), shared_model(run.vehicle, run.terrain))
+        if sources is None:  # the plant's `_sources`: the multibody plant's compiled model too
+            sources = (MagicFormula.shared(run.vehicle.tyre_path),)
+            if run.model == "multibody":
+                sources += (shared_model(run.vehicle, run.terrain),)
         return (run.model, Same(run.vehicle), Same(run.terrain), soil_map_key(run.soil_map), frozen(float(run.dt)),
                 options, tuple(Same(s) for s in sources))
 

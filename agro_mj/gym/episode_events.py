@@ -151,6 +151,11 @@ class EpisodesEvents:
         """The arrays the compiled functions write: the same tuple until `reserve` grows them."""
         return self._a
 
+    @property
+    def ended(self) -> np.ndarray:
+        """(N,): whether each episode has a terminal event found (`found` runs ``detect`` for it on every check)."""
+        return self._ended
+
     def reserve(self, idx: np.ndarray) -> None:
         """Room for one more row of each episode in ``idx``."""
         if (self._a.n[idx] == self._a.rows.shape[1]).any():

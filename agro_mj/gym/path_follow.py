@@ -37,7 +37,9 @@ path reached); and, only when asked for, the stricter training limits ``tilt_lim
 **Randomisation** on ``reset(seed=...)``, from the environment's seeded generator: the
 soil from ``soils`` and the terrain from ``terrains`` (random presets -- roughness, ridges --
 get a fresh generator seed), the start's lateral offset in +-``start_offset`` m and heading
-in +-``start_heading`` rad.
+in +-``start_heading`` rad. A start the environment's plant settled before (the same ground,
+soil and pose: every reset without ``start_offset`` and ``start_heading``) is restored, not
+settled again (`agro_mj.plants.settled_starts`: the same bits).
 
 **Rendering**: ``render_mode="rgb_array"``: `render` returns the plant's pose as a (H, W, 3)
 uint8 frame, ``render_size`` (width, height) [px] from MJCF camera ``camera``, drawn by the
@@ -62,6 +64,7 @@ from agro_mj.gym.tracking import PREVIEW, observation
 from agro_mj.physics.drivetrain import MODE_DRIVE, steer_limit
 from agro_mj.plants.layout import OBSERVATION_INDEX
 from agro_mj.plants.registry import PLANTS
+from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import describe
 from agro_mj.run.simulation import make_plant
 from agro_mj.scenarios import path_scenarios
@@ -131,6 +134,7 @@ class PathFollowEnv(gymnasium.Env):
         self.metadata = {**type(self).metadata, "render_fps": self.control_hz}  # one frame per step
         self._renderer, self._renderer_key = None, None
         self.start_offset, self.start_heading = float(start_offset), float(start_heading)
+        self._starts = SettledStarts(capacity=4)  # its plants' settled starts: a repeated start settles once
         self.off_course = float(off_course)
         self.rollover_angle = None if rollover_angle is None else float(rollover_angle)
         self.stall_time = None if stall_time is None else float(stall_time)
@@ -190,6 +194,7 @@ class PathFollowEnv(gymnasium.Env):
                 self.run = describe(terrain=terrain, soil=soil, **self._describe)
             run = self.run
             self.plant = make_plant(self.model, self.vehicle, run.terrain, run.soil_map, run.dt, **run.plant_kwargs())
+            self.plant.settled_starts = self._starts
             self._plant_key = key
             self._terrain_name, self._soil_name = (terrain.name if isinstance(terrain, Terrain) else run.terrain_name,
                                                    run.soil)

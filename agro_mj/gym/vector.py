@@ -38,7 +38,7 @@ from agro_mj.constants import WHEELS
 from agro_mj.gym.episode_events import EpisodesEvents, bogged_wheels
 from agro_mj.gym.outcome import END_REASONS, NO_END
 from agro_mj.gym.path_follow import BOUND, ActionError, PathFollowEnv, checked_action
-from agro_mj.gym.vector_steps import PERIOD
+from agro_mj.gym.vector_steps import PERIOD, calm_period
 from agro_mj.physics.drivetrain import MODE_DRIVE
 from agro_mj.plants.layout import N_OBS, OBSERVATION_INDEX, PS_BOGGED
 
@@ -117,7 +117,7 @@ class PathFollowVectorEnv(VectorEnv):
             self._restart(i, seed=s, options=options)
         self._autoreset[:] = False
         self._steps[:] = 0
-        return self._obs.copy(), self._infos(np.full(self.num_envs, None, dtype=object))
+        return self._obs.copy(), self._infos(None)
 
     def step(self, actions):
         """One step of every environment: ``actions`` of shape (num_envs, 2)."""
@@ -141,18 +141,26 @@ class PathFollowVectorEnv(VectorEnv):
         self._rewards[:], self._codes[:], self._stalled_after[:] = 0.0, 0, self._stalled
         done = self._plants().advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving, PERIOD, self._state())
         rewards, codes, stalled = self._rewards.copy(), self._codes, self._stalled_after
-        reasons = self._reasons(idx, done, codes, stalled)
-        terminated = reasons.astype(bool)  # a reason (an object array: None is False)
-        failed = terminated & (reasons != "course_end")
-        rewards[failed] -= first.weights["failure_penalty"]
+        episodes = self._episodes.arrays()
+        if calm_period(moving, done, first.substeps, codes, episodes.flags, episodes.sunk, self._episodes.ended):
+            np.copyto(self._stalled, stalled)  # stalled_after holds the stall time before where not moving
+            reasons, terminated = None, np.zeros(self.num_envs, dtype=bool)
+        else:
+            reasons = self._reasons(idx, done, codes, stalled)
+            terminated = reasons.astype(bool)  # a reason (an object array: None is False)
+            failed = terminated & (reasons != "course_end")
+            rewards[failed] -= first.weights["failure_penalty"]
         self._last_a0[idx] = a0[idx]
         truncated = moving & ~terminated & (self._t >= first.max_time - 1e-9)
-        reasons[truncated] = "time_limit"
+        if truncated.any():
+            reasons = np.full(self.num_envs, None, dtype=object) if reasons is None else reasons
+            reasons[truncated] = "time_limit"
         self._steps[idx] += 1
         if self.max_episode_steps is not None:
             truncated |= moving & (self._steps >= self.max_episode_steps)
         finals = []
-        if self.autoreset_mode == AutoresetMode.SAME_STEP:
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminated | truncated).any():
+            reasons = np.full(self.num_envs, None, dtype=object) if reasons is None else reasons
             for i in np.flatnonzero(terminated | truncated):
                 finals.append((i, {"final_obs": self._obs[i].copy(), "final_info": self._info(i, reasons[i])}))
                 self._restart(i)
@@ -208,9 +216,9 @@ class PathFollowVectorEnv(VectorEnv):
                 info["event"] = self._event[i].detail
         return info
 
-    def _infos(self, reasons: np.ndarray) -> dict:
+    def _infos(self, reasons: np.ndarray | None) -> dict:
         """The vector's info, key by key as Gymnasium's ``_add_info`` builds it from each
-        environment's `_info` (``reasons``: each environment's end, or None)."""
+        environment's `_info` (``reasons``: each environment's end, or None; None: no ends)."""
         n = self.num_envs
         floats = np.empty((len(_INFO_FLOATS), n))  # one array for the float infos, one row each
         floats[0], floats[1] = self._t, self._s
@@ -222,8 +230,8 @@ class PathFollowVectorEnv(VectorEnv):
         out = {}
         for (key, value), mask in zip(infos.items(), every):
             out[key], out[f"_{key}"] = value, mask
-        has_reason = reasons.astype(bool)
-        if has_reason.any():
+        has_reason = None if reasons is None else reasons.astype(bool)
+        if has_reason is not None and has_reason.any():
             out["reason"], out["_reason"] = reasons.copy(), has_reason
             detail = np.full(n, None, dtype=object)
             for i in np.flatnonzero(has_reason):

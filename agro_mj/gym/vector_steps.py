@@ -14,7 +14,7 @@ from numba import njit, prange
 from agro_mj.batch.plants import Period, advance_robot
 from agro_mj.driver import speed_at
 from agro_mj.gym.episode_events import hold_command, log_episode, report_bogged
-from agro_mj.gym.outcome import step_reward, training_end
+from agro_mj.gym.outcome import NO_END, step_reward, training_end
 from agro_mj.gym.tracking import observation
 from agro_mj.plants.layout import PS_BOGGED
 
@@ -61,6 +61,18 @@ def period_batch(robots, members, n, steer, speed, mode, active, done, states):
             robot, j = robots[np.int64(m)], members[m]
             done[m] = advance_robot(robot, n, steer[j], speed[j], mode)
             after_period(j, robot[1], robot[2], states[0])
+
+
+@njit(cache=True)
+def calm_period(which, done, n, codes, flags, sunk, ended) -> bool:
+    """Whether no environment j with ``which[j]`` needs its end decided after its period: it
+    did all n steps (``done[j]``), has no training end (``codes[j]``), and its episode has no
+    screen flag (``flags[j]``), no sunk row (``sunk[j]``) and no terminal event found before
+    (``ended[j]``) (`agro_mj.gym.episode_events.EpisodesEvents`)."""
+    for j in range(which.size):
+        if which[j] and (done[j] < n or codes[j] != NO_END or flags[j] or sunk[j, 0] or sunk[j, 1] or ended[j]):
+            return False
+    return True
 
 
 PERIOD = Period(period_batch, after_period)

@@ -196,13 +196,14 @@ class TyreSoilPlant:
         its own physics before t = 0 (`settle`: none of it is logged), then set it rolling at
         ``speed`` [m/s], the wheels spinning at speed / Re.
 
-        With ``settled_starts`` set (a `agro_mj.plants.settled_starts.SettledStarts`), a fresh
-        plant's first reset takes the settled state a plant of the same `start_key` left there
-        (the same bits its own settle would give), or leaves its own for the next one."""
+        With ``settled_starts`` set (a `agro_mj.plants.settled_starts.SettledStarts`), the reset
+        takes the settled state a plant of the same `start_key` left there (the same bits its own
+        settle would give: the settle starts from nothing the plant kept, so a reset after a run
+        settles as a fresh plant's first), or leaves its own for the next one."""
         v = self.vehicle
-        first, self._resets = self._resets == 0, self._resets + 1
+        self._resets += 1
         key = None
-        if first and self.settled_starts is not None and self.start_inputs is not None:
+        if self.settled_starts is not None and self.start_inputs is not None:
             key = start_key(self.start_inputs, x, y, yaw)
         saved = self.settled_starts.get(key) if key is not None else None
         if saved is not None:

@@ -3,8 +3,9 @@ pool of plants (`agro_mj.batch.plant_pool`) can run one run after another on the
 and give each the bits a newly built plant would.
 
 What a run changes in a plant: the arrays its compiled loops write (`TyreSoilPlant._state_arrays`),
-its mechanics (the multibody plant: all of MjData, the camber hinges' equality data in its model,
-the MuJoCo warning's text: ``_mechanics_state``), the sensor tap (rows, control, pass starts)
+its mechanics (``_mechanics_state``; the multibody plant: all of MjData, the camber hinges'
+equality data in its model, the MuJoCo warning's text; the analytic plant: its state, clock,
+scratch and solver counts), the sensor tap (rows, control, pass starts)
 and a few Python values (resets counted, the shared settled starts, the ruts' dirty flag, the
 settle's results). A plant with ruts (its ground changes) is not restored: it has no fresh state.
 """

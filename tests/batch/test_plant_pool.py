@@ -80,36 +80,52 @@ def used(pool, run):
     return stepper.plant
 
 
-def test_a_reused_plant_equals_a_newly_built_one_in_every_attribute_and_array():
-    run = describe("drawbar", duration=0.4, soil="sandy_loam", sensors=True, drawbar_N=300.0, drawbar_start=0.1)
+@pytest.mark.parametrize("model", ["multibody", "analytic"])
+def test_a_reused_plant_equals_a_newly_built_one_in_every_attribute_and_array(model):
+    run = describe("drawbar", duration=0.4, soil="sandy_loam", sensors=True, drawbar_N=300.0, drawbar_start=0.1,
+                   model=model)
     pool = PlantPool()
     plant = used(pool, run)
     new = PlantPool().take(run)
-    changed = differences(plant, new)  # the run really changed it: MjData, the tap, the contact state
-    assert {"plant['data'].qpos", "plant['sensor_tap']['rows']", "plant['contact'][0]"} <= set(changed)
+    changed = differences(plant, new)  # the run really changed it: its mechanics, the tap, the contact state
+    mechanics = "plant['data'].qpos" if model == "multibody" else "plant['X']"
+    assert {mechanics, "plant['sensor_tap']['rows']", "plant['contact'][0]"} <= set(changed)
     reused = pool.take(run)
     assert reused is plant and (pool.built, pool.reused) == (1, 1)
-    qpos_address = reused.data.qpos.ctypes.data
+    views = [a.ctypes.data for a in arrays(tuple(reused.loop_args()))]
     assert "start_inputs" in vars(reused)  # its settled-start key, kept: the same inputs give the same key
     assert new.start_inputs == reused.start_inputs  # computed for the new plant too
-    for p in (reused, new):  # the compiled loop's pointers: each plant's own model and MjData
-        assert p._mj[:2] == (p.model._address, p.data._address)
-    assert differences(reused, new) == ["plant['_mj'][0]", "plant['_mj'][1]"]
-    assert reused.data.qpos.ctypes.data == qpos_address  # the compiled loop's views stay valid
+    if model == "multibody":
+        for p in (reused, new):  # the compiled loop's pointers: each plant's own model and MjData
+            assert p._mj[:2] == (p.model._address, p.data._address)
+        assert differences(reused, new) == ["plant['_mj'][0]", "plant['_mj'][1]"]
+    else:
+        assert differences(reused, new) == []
+    assert [a.ctypes.data for a in arrays(tuple(reused.loop_args()))] == views  # the loop's views stay valid
     assert reused.soil_map is run.soil_map
 
 
-def test_runs_on_reused_plants_equal_each_run_alone_bit_for_bit(monkeypatch):
+def arrays(value):
+    """Every array inside the nested tuples of a plant's loop arguments."""
+    if isinstance(value, np.ndarray):
+        yield value
+    elif isinstance(value, tuple):
+        for v in value:
+            yield from arrays(v)
+
+
+@pytest.mark.parametrize("model", ["multibody", "analytic"])
+def test_runs_on_reused_plants_equal_each_run_alone_bit_for_bit(monkeypatch, model):
     monkeypatch.setattr(runner, "PLANTS", PlantPool())
     monkeypatch.setattr(runner, "SETTLED_STARTS", SettledStarts())
-    first = [describe("straight", soil=soil, speed=speed, duration=0.3) for soil in ("hard", "sandy_loam")
+    first = [describe("straight", soil=soil, speed=speed, duration=0.3, model=model) for soil in ("hard", "sandy_loam")
              for speed in (0.8, 1.6)]
     simulate_many(first, threads=2)
     assert (runner.PLANTS.built, runner.PLANTS.reused, len(runner.PLANTS)) == (4, 0, 4)
-    later = [describe("dlc", soil="sandy_loam", duration=0.4, sensors=True),
-             describe("straight", soil="hard", speed=2.5, duration=0.3),
-             describe("straight", soil="hard", speed=1.2, duration=0.3, passes=2),
-             describe("straight", soil="hard", speed=1.2, duration=0.3, wind_x=2.0)]
+    later = [describe("dlc", soil="sandy_loam", duration=0.4, sensors=True, model=model),
+             describe("straight", soil="hard", speed=2.5, duration=0.3, model=model),
+             describe("straight", soil="hard", speed=1.2, duration=0.3, passes=2, model=model),
+             describe("straight", soil="hard", speed=1.2, duration=0.3, wind_x=2.0, model=model)]
     many = simulate_many(later, threads=2)
     assert (runner.PLANTS.built, runner.PLANTS.reused) == (6, 2)  # ruts and the wind: other plants
     for a, run in zip(many, later):

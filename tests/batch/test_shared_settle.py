@@ -4,6 +4,7 @@ Reference: each run simulated alone by `agro_mj.simulate`, which settles its own
 batch's results must be the same to the last bit."""
 
 import numpy as np
+import pytest
 
 import agro_mj
 from agro_mj.batch import runner, simulate_many
@@ -12,8 +13,9 @@ from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import describe
 
 
-def test_a_speed_sweep_settles_once_per_ground_and_equals_each_run_alone_bit_for_bit(monkeypatch):
-    runs = [describe("straight", soil=soil, speed=speed, duration=0.3) for soil in ("hard", "sandy_loam")
+@pytest.mark.parametrize("model", ["multibody", "analytic"])
+def test_a_speed_sweep_settles_once_per_ground_and_equals_each_run_alone_bit_for_bit(monkeypatch, model):
+    runs = [describe("straight", soil=soil, speed=speed, duration=0.3, model=model) for soil in ("hard", "sandy_loam")
             for speed in (0.8, 1.6, 2.4)]
     alone = [agro_mj.simulate(run) for run in runs]
     settles = []

@@ -131,6 +131,34 @@ def test_seeded_randomisation_of_soil_terrain_and_start():
     assert all(abs(d[2]) <= 0.2 + 1e-6 for d in draws)
 
 
+@pytest.mark.parametrize("model", ["analytic", "multibody"])
+def test_a_repeated_start_settles_once_and_its_episodes_equal_a_fresh_environments(monkeypatch, model):
+    """Reference: a new environment, whose plant settles its own start; the same seed and
+    actions after an episode on a used plant, its start restored, give the same bits."""
+    from agro_mj.plants.base import TyreSoilPlant
+
+    def episode(env, steps=30):
+        rng = np.random.default_rng(3)
+        out = [env.reset(seed=5)[0]]
+        for _ in range(steps):
+            out.append(env.step(rng.uniform(-1.0, 1.0, 2).astype(np.float32))[0])
+        return np.array(out)
+
+    settles = []
+    real = TyreSoilPlant.settle
+    monkeypatch.setattr(TyreSoilPlant, "settle", lambda plant: settles.append(plant) or real(plant))
+    used = make(model=model, soil="sandy_loam")
+    first, again = episode(used), episode(used)
+    assert len(settles) == 1  # the second reset restored the start the first settled
+    fresh = episode(make(model=model, soil="sandy_loam"))
+    assert len(settles) == 2
+    assert first.tobytes() == fresh.tobytes() and again.tobytes() == fresh.tobytes()
+    moved = make(model=model, soil="sandy_loam", start_offset=0.2)
+    moved.reset(seed=1)
+    moved.reset(seed=2)
+    assert len(settles) == 4  # another start pose: settled afresh
+
+
 def run_until_done(env, action, seed=0, limit=400):
     env.reset(seed=seed)
     for _ in range(limit):

@@ -2,8 +2,9 @@
 
 Reference: the same plant settled by itself (`TyreSoilPlant.reset` without shared starts):
 a restored start must equal it bit for bit, in every array the compiled loops read and in
-MjData, and so must the steps that follow; a plant that differs in anything its settle
-depends on must miss the shared starts and settle itself.
+MjData (the multibody plant) or the analytic plant's own state, and so must the steps that
+follow, on a fresh plant and on one that ran before (its later resets restore too); a plant
+that differs in anything its settle depends on must miss the shared starts and settle itself.
 """
 
 import copy
@@ -23,7 +24,7 @@ START = (0.3, -0.2, 0.1)
 
 
 def new_plant(starts=None, **kwargs):
-    run = describe("straight", duration=0.1, **{"soil": "sandy_loam", **kwargs})
+    run = describe("straight", duration=0.1, **{"soil": "sandy_loam", "model": "multibody", **kwargs})
     plant = plant_class(run.model)(run.vehicle, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
     plant.settled_starts = starts
     return plant
@@ -53,23 +54,28 @@ def assert_same_bits(a, b):
     for x, y in zip(arrays_a, arrays_b):
         assert x.dtype == y.dtype and x.shape == y.shape
         assert x.tobytes() == y.tobytes()
-    assert mjdata_state(a).tobytes() == mjdata_state(b).tobytes()
-    assert a.model.eq_data.tobytes() == b.model.eq_data.tobytes()
+    if a.name == "multibody":
+        assert mjdata_state(a).tobytes() == mjdata_state(b).tobytes()
+        assert a.model.eq_data.tobytes() == b.model.eq_data.tobytes()
+    else:
+        for x, y in zip(a._mechanics_arrays(), b._mechanics_arrays(), strict=True):
+            assert x.tobytes() == y.tobytes()
     assert (a.settle_time, a.start_equilibrium, a.settle_fault) == (b.settle_time, b.start_equilibrium, b.settle_fault)
 
 
-def test_a_restored_start_equals_the_plants_own_settle_bit_for_bit_and_so_do_its_steps():
-    fresh = new_plant()
+@pytest.mark.parametrize("model", ["multibody", "analytic"])
+def test_a_restored_start_equals_the_plants_own_settle_bit_for_bit_and_so_do_its_steps(model):
+    fresh = new_plant(model=model)
     fresh.reset(*START, 1.5)
     assert fresh.settle_time > 0.0  # the reference really settled (on sandy loam: sinkage, shear)
     starts = SettledStarts()
-    first = new_plant(starts)
+    first = new_plant(starts, model=model)
     first.reset(*START, 3.0)  # another speed: set after the settle, not part of the key
-    restored = new_plant(starts)
-    qpos_address = restored.data.qpos.ctypes.data
+    restored = new_plant(starts, model=model)
+    views = [a.ctypes.data for a in arrays(tuple(restored.loop_args()))]
     restored.reset(*START, 1.5)
     assert (starts.misses, starts.hits, len(starts)) == (1, 1, 1)
-    assert restored.data.qpos.ctypes.data == qpos_address  # the loop's views of MjData stay valid
+    assert [a.ctypes.data for a in arrays(tuple(restored.loop_args()))] == views  # the loop's views stay valid
     assert_same_bits(restored, fresh)
     for plant in (fresh, restored):
         for _ in range(5):
@@ -94,7 +100,29 @@ def test_a_plant_that_differs_in_what_its_settle_depends_on_misses(change):
     assert starts.hits == 1
 
 
-def test_another_start_pose_another_vehicle_object_or_a_second_reset_miss():
+@pytest.mark.parametrize("model", ["multibody", "analytic"])
+def test_a_used_plant_settles_as_a_fresh_one_and_its_later_resets_restore(model):
+    """A reset after a run (commands, another start) settles to the bits of a fresh plant's
+    first reset, so a later reset may restore the shared start: it equals both."""
+    fresh = new_plant(model=model)
+    fresh.reset(*START, 1.5)
+    for starts in (None, SettledStarts()):
+        used = new_plant(starts, model=model)
+        used.reset(*START, 1.5)
+        assert used.advance(300, 0.2, 2.0, MODE_DRIVE) == 300
+        used.reset(0.1, 0.4, -0.3, 0.5)
+        assert used.advance(200, -0.1, 1.0, MODE_DRIVE) == 200
+        used.reset(*START, 1.5)
+        if starts is not None:
+            assert (starts.misses, starts.hits) == (2, 1)
+        assert_same_bits(used, fresh)
+        for plant in (fresh, used):
+            assert plant.advance(50, 0.1, 1.5, MODE_DRIVE) == 50
+        assert_same_bits(used, fresh)
+        fresh.reset(*START, 1.5)
+
+
+def test_another_start_pose_or_another_vehicle_object_misses():
     starts = SettledStarts()
     new_plant(starts).reset(*START)
     for start in ((0.3, -0.2, -0.1), (0.3, 0.0, 0.1), (-0.0, 0.0, 0.0), (0.0, 0.0, 0.0)):
@@ -105,8 +133,6 @@ def test_another_start_pose_another_vehicle_object_or_a_second_reset_miss():
     plant = plant_class(run.model)(copy, run.terrain, run.soil_map, dt=run.dt, **run.plant_kwargs())
     plant.settled_starts = starts
     plant.reset(*START)
-    assert starts.misses == 6
-    plant.reset(*START)  # a later pass starts from a used plant: it settles itself
     assert (starts.misses, starts.hits) == (6, 0)
 
 

@@ -80,7 +80,10 @@ class AnalyticPlant(TyreSoilPlant):
         self._solver_message = ""
         self.ode_stats = {"nfev": 0, "periods": 0}
         self.sensor_tap = SensorTap(vehicle.chassis_com)  # the Newton-Euler accelerations of the sprung CoM
-        self.reset()
+        # at rest in the MJCF's design pose (its qpos0: where a built multibody plant stands), unsettled
+        # until `reset`
+        self._place(InitialPose(float(model.qpos0[2]), 0.0, 0.0, 0.0, np.zeros(4), np.zeros(4), np.zeros(4), False),
+                    0.0, 0.0, 0.0, 0.0, np.zeros(4))
 
     # ------------------------------------------------------------------ state
 
@@ -123,6 +126,22 @@ class AnalyticPlant(TyreSoilPlant):
 
     def _restart_clock(self) -> None:
         self.clock[0] = 0.0
+
+    def _mechanics_arrays(self) -> tuple:
+        """Every array of its own mechanics a step or a period may write: the state X, its
+        auxiliaries, the clock, the MJCF pose, the equations' scratch and the ODE form's copies."""
+        return (self.X, self.aux, self.clock, self._qpos, self._qvel, *self.dynamics, self.contact_scratch.state,
+                self.contact_scratch.diag, self.cs_scratch)
+
+    def _mechanics_state(self) -> tuple:
+        """Copies of `_mechanics_arrays`, the solver's message and its counts."""
+        return [a.copy() for a in self._mechanics_arrays()], self._solver_message, dict(self.ode_stats)
+
+    def _restore_mechanics(self, state: tuple) -> None:
+        arrays, self._solver_message, stats = state
+        for a, saved in zip(self._mechanics_arrays(), arrays, strict=True):
+            a[...] = saved  # in place: the compiled loop's views stay valid
+        self.ode_stats = dict(stats)
 
     def _settle_steps(self, n: int) -> int:
         """n physics steps of `settle` by the fixed-step kernel whatever the integrator (the
