@@ -6,6 +6,11 @@ from __future__ import annotations
 from agro_mj.gym.bench import preview_actions, preview_policy
 
 
+SHORT_EPISODE = 10
+"""The episode length [steps] of ``vector_env_reset_overhead``: every environment resets
+about four times in a round of 40 steps."""
+
+
 def bench_vector_env(quick: bool = False) -> dict:
     """vector_env_steps_per_s / vector_env_steps_per_s_multibody: environment steps per second
     (64 (quick: 16) environments x vector steps over the wall time) of ``gymnasium.make_vec(
@@ -18,7 +23,12 @@ def bench_vector_env(quick: bool = False) -> dict:
     multibody plant); and vector_env_over_gym (_multibody): the vector's rate over the single environment's
     (``gym_steps_per_s``' loop), timed in the same interleaved rounds. Targets:
     vector_env_over_gym at least 2.2, vector_env_scaling_2 at least 1.8. Best of 3 (quick: 1)
-    rounds of 40 (quick: 10) vector steps and 2000 (quick: 400) single steps. And
+    rounds of 40 (quick: 10) vector steps and 2000 (quick: 400) single steps.
+    vector_env_reset_overhead (_multibody): the 2-thread vector's time for the same steps when
+    its episodes last `SHORT_EPISODE` steps (``max_episode_steps``: every environment resets on
+    the step after each, Gymnasium's autoreset, its start restored, not settled again:
+    `agro_mj.plants.settled_starts`) over its time without ends, minus 1 (the median of the
+    rounds; a reset step steps no physics for the environments it resets). And
     prange_scaling_2, the machine's own ceiling for vector_env_scaling_2 in the same rounds: a
     batched call of pure arithmetic (`agro_mj.bench.kernels.arithmetic_batch`, 64 items, each
     about 1/64 of the analytic vector's 1-thread step) on 2 threads over 1, its items handed
@@ -52,16 +62,16 @@ def bench_vector_env(quick: bool = False) -> dict:
                 state["obs"] = env.reset()[0] if term or trunc else obs
 
         cases[f"single_{model}"] = run_single
-        for threads in (1, 2):
+        for threads, episode in ((1, None), (2, None), (2, SHORT_EPISODE)):
             vec = gymnasium.make_vec("agro_mj/PathFollow-v0", num_envs=n_envs, vectorization_mode="vector_entry_point",
-                                     model=model, threads=threads)
+                                     model=model, threads=threads, max_episode_steps=episode)
             vstate, batch_act = {"obs": vec.reset(seed=0)[0]}, preview_actions(vec)
 
             def run_vec(vec=vec, act=batch_act, vstate=vstate):
                 for _ in range(vec_steps):
                     vstate["obs"] = vec.step(act(vstate["obs"]))[0]
 
-            cases[f"vec{threads}_{model}"] = run_vec
+            cases[f"vec{threads}_{model}" if episode is None else f"short_{model}"] = run_vec
     times = interleaved(cases, rounds)
     for model, suffix in (("analytic", ""), ("multibody", "_multibody")):
         vec_rate = n_envs * vec_steps / best(times, f"vec2_{model}")
@@ -70,5 +80,6 @@ def bench_vector_env(quick: bool = False) -> dict:
         # (n_envs vec_steps / t_vec) / (single_steps / t_single), the median of the rounds' ratios
         out[f"vector_env_over_gym{suffix}"] = round(ratio(times, f"single_{model}", f"vec2_{model}")
                                                     * n_envs * vec_steps / single_steps, 2)
+        out[f"vector_env_reset_overhead{suffix}"] = round(ratio(times, f"short_{model}", f"vec2_{model}") - 1.0, 3)
     out["prange_scaling_2"] = round(ratio(times, "arith1", "arith2"), 2)
     return out

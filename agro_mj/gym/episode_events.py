@@ -115,8 +115,8 @@ class EpisodeArrays(NamedTuple):
     """(N, `N_CONSTANTS`): each episode's `screen_constants`."""
     flags: np.ndarray
     """(N,): whether its newest rows may hold an event (`screen_episode`, or a bogged report)."""
-    sunk: np.ndarray
-    """(N, 2): whether each of its two newest rows is sunk (`screen_episode`)."""
+    ground_rows: np.ndarray
+    """(N, 2): whether each of its two newest rows needs the chassis box's clearance (`screen_episode`)."""
     bogged_t: np.ndarray
     """(N,): the time [s] of the plant's first bogged report (NaN: none) ..."""
     bogged_mask: np.ndarray
@@ -142,7 +142,7 @@ class EpisodesEvents:
             rows=np.empty((n, capacity, len(NAMES))), track=np.zeros((len(WINDOW_COLUMNS), n, capacity)),
             pose=np.zeros((3, n)), n=np.zeros(n, dtype=np.int64), last=np.zeros((n, 2, len(_LAST))),
             window=np.zeros((n, len(WINDOW_COLUMNS), span)), constants=np.zeros((n, N_CONSTANTS)),
-            flags=np.zeros(n, dtype=bool), sunk=np.zeros((n, 2), dtype=bool), bogged_t=np.full(n, np.nan),
+            flags=np.zeros(n, dtype=bool), ground_rows=np.zeros((n, 2), dtype=bool), bogged_t=np.full(n, np.nan),
             bogged_mask=np.zeros(n, dtype=np.int64))
         self.runs: list = [None] * n
         self._ended = np.zeros(n, dtype=bool)  # a terminal event found: detect on every later check
@@ -212,12 +212,12 @@ class EpisodesEvents:
         """{episode: its first terminal event} of the episodes in ``idx`` that have one (`first`)."""
         a = self._a
         flags = a.flags[idx] | self._ended[idx]
-        sunk = a.sunk[idx]
-        if sunk.any():
-            sunk &= ~flags[:, None]  # the chassis at rest: where nothing flagged the episode yet
+        ground_rows = a.ground_rows[idx]
+        if ground_rows.any():
+            ground_rows &= ~flags[:, None]  # the chassis on the ground: where nothing flagged the episode yet
             runs = [self.runs[i] for i in idx.tolist()]
             last = events.Rows(a.last[idx], LAST_COLUMNS)
-            flags |= resting(last, sunk, runs[0].vehicle, [r.terrain for r in runs])
+            flags |= resting(last, ground_rows, runs[0].vehicle, [r.terrain for r in runs])
         found = {}
         for i in idx[flags].tolist():
             event = first_terminal(a.rows[i, :a.n[i]], self.runs[i], self._kernel_bogged(i))
@@ -293,7 +293,7 @@ def gather_episode(i, episodes):
     the last rows (`LAST_COLUMNS`) and the window of its newest rows into the windows
     (`WINDOW_COLUMNS`; a window longer than the episode repeats its first row, with no travel
     from it to itself), screened (`screen_episode`: the screen flag, also set by a bogged
-    report, `report_bogged`; the sunk rows)."""
+    report, `report_bogged`; the rows for the chassis box's clearance)."""
     rows, track, n, last, window = episodes.rows, episodes.track, episodes.n, episodes.last, episodes.window
     m = n[i]
     for r in range(2):
@@ -307,5 +307,5 @@ def gather_episode(i, episodes):
             window[i, c, r] = track[c, i, row]
         if r + 1 < span and max(m - span + r + 1, 0) == row:
             window[i, -1, r] = 0.0
-    screened = screen_episode(last[i], window[i], m <= span, episodes.constants[i], episodes.sunk[i])
+    screened = screen_episode(last[i], window[i], m <= span, episodes.constants[i], episodes.ground_rows[i])
     episodes.flags[i] = screened or not np.isnan(episodes.bogged_t[i])

@@ -142,7 +142,7 @@ class PathFollowVectorEnv(VectorEnv):
         done = self._plants().advance(first.substeps, steer_cmd, speed_cmd, MODE_DRIVE, moving, PERIOD, self._state())
         rewards, codes, stalled = self._rewards.copy(), self._codes, self._stalled_after
         episodes = self._episodes.arrays()
-        if calm_period(moving, done, first.substeps, codes, episodes.flags, episodes.sunk, self._episodes.ended):
+        if calm_period(moving, done, first.substeps, codes, episodes.flags, episodes.ground_rows, self._episodes.ended):
             np.copyto(self._stalled, stalled)  # stalled_after holds the stall time before where not moving
             reasons, terminated = None, np.zeros(self.num_envs, dtype=bool)
         else:

@@ -64,13 +64,15 @@ def period_batch(robots, members, n, steer, speed, mode, active, done, states):
 
 
 @njit(cache=True)
-def calm_period(which, done, n, codes, flags, sunk, ended) -> bool:
+def calm_period(which, done, n, codes, flags, ground_rows, ended) -> bool:
     """Whether no environment j with ``which[j]`` needs its end decided after its period: it
     did all n steps (``done[j]``), has no training end (``codes[j]``), and its episode has no
-    screen flag (``flags[j]``), no sunk row (``sunk[j]``) and no terminal event found before
+    screen flag (``flags[j]``), no row for the chassis box's clearance (``ground_rows[j]``) and no
+    terminal event found before
     (``ended[j]``) (`agro_mj.gym.episode_events.EpisodesEvents`)."""
     for j in range(which.size):
-        if which[j] and (done[j] < n or codes[j] != NO_END or flags[j] or sunk[j, 0] or sunk[j, 1] or ended[j]):
+        near = ground_rows[j, 0] or ground_rows[j, 1]
+        if which[j] and (done[j] < n or codes[j] != NO_END or flags[j] or near or ended[j]):
             return False
     return True
 

@@ -165,6 +165,7 @@ class TyreSoilPlant:
         self._start_options = None if ruts else options  # ruts change the ground while it settles
         self.settled_starts: SettledStarts | None = None  # shared by a batch's plants (`reset`)
         self._resets = 0
+        self._spins: dict = {}  # `_rolling_spin` by speed
         self._build(**mechanics)
 
     @functools.cached_property
@@ -200,7 +201,6 @@ class TyreSoilPlant:
         takes the settled state a plant of the same `start_key` left there (the same bits its own
         settle would give: the settle starts from nothing the plant kept, so a reset after a run
         settles as a fresh plant's first), or leaves its own for the next one."""
-        v = self.vehicle
         self._resets += 1
         key = None
         if self.settled_starts is not None and self.start_inputs is not None:
@@ -222,10 +222,18 @@ class TyreSoilPlant:
             rolling = math.copysign(1.0, speed)
             self.cstate[:, ST_RC] = rolling  # rolling: Rc mobilised, the tread's arc shear built up
             self.cstate[:, ST_GEOM] = rolling
-            spin = speed / np.asarray(self.tyre.effective_radius(v.static_wheel_loads, speed / v.wheel_radius),
-                                      dtype=float)
-            self._set_motion(yaw, speed, spin)
+            self._set_motion(yaw, speed, self._rolling_spin(speed))
         self.sensor_tap.new_pass()
+
+    def _rolling_spin(self, speed: float) -> np.ndarray:
+        """The wheels' spin rates [rad/s] rolling at ``speed`` [m/s] at their static loads: speed /
+        Re (kept per speed: a reset at the same speed takes the same numbers)."""
+        spin = self._spins.get(speed)
+        if spin is None:
+            v = self.vehicle
+            spin = self._spins[speed] = speed / np.asarray(
+                self.tyre.effective_radius(v.static_wheel_loads, speed / v.wheel_radius), dtype=float)
+        return spin.copy()
 
     def _settle_start(self, x: float, y: float, yaw: float) -> None:
         """`reset` up to t = 0: the solved pose, the settle, the clock and the counters restarted."""

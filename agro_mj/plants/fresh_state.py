@@ -6,8 +6,8 @@ What a run changes in a plant: the arrays its compiled loops write (`TyreSoilPla
 its mechanics (``_mechanics_state``; the multibody plant: all of MjData, the camber hinges'
 equality data in its model, the MuJoCo warning's text; the analytic plant: its state, clock,
 scratch and solver counts), the sensor tap (rows, control, pass starts)
-and a few Python values (resets counted, the shared settled starts, the ruts' dirty flag, the
-settle's results). A plant with ruts (its ground changes) is not restored: it has no fresh state.
+and a few Python values (resets counted, the rolling spins kept, the shared settled starts, the
+ruts' dirty flag, the settle's results). A plant with ruts (its ground changes) is not restored: it has no fresh state.
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ def restore_fresh(plant, state) -> None:
     tap.ctl[:] = 0
     tap.pass_starts = []
     plant._resets = 0
+    plant._spins = {}
     plant.settled_starts = None
     plant.hfield_dirty = False
     for name in SETTLE_RESULTS:

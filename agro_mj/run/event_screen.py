@@ -9,8 +9,8 @@ can have a new event only at a row not checked before, or one whose command chan
 (an episode's newest row holds the command of the period before it until the next command
 replaces it, `agro_mj.gym.episode_events`): at its last two rows. There each rule needs
 
-- ``rolled_over``: the row tipped (`tipped_rows`) or two wheels unloaded (`unloaded_rows`:
-  the chassis on the ground needs them);
+- ``rolled_over``: the row tipped (`tipped_rows`), or two wheels unloaded (`unloaded_rows`)
+  with the chassis box on the ground (`chassis_clearance` below 0);
 - ``bogged_down``: a wheel deeper than its radius (`deep_wheels`), the kernel's report, or the
   chassis box within `CHASSIS_REST` of the ground with the wheels sunk (`sunk_rows`,
   `chassis_clearance`);
@@ -24,8 +24,10 @@ each measured test has a `MARGIN` of slack (a wider screen, never a missed event
 
 The tests of one episode's newest rows are compiled (`screen_episode`, which the vectorised
 environment runs on the robot's thread after its physics), with the rules' own constants
-(`screen_constants`); only the chassis-at-rest test, which reads the terrain's heightfield,
-runs in NumPy (`resting`), for the rows `screen_episode` finds sunk. The tests are the rules'
+(`screen_constants`); only the chassis box's clearance, which reads the terrain's heightfield,
+runs in NumPy (`resting`), for the rows `screen_episode` marks: sunk rows, and rows with two
+wheels unloaded (every episode's first row among them: no wheel load is known before the
+first step), where the one test within `CHASSIS_REST` of the ground covers both rules. The tests are the rules'
 row tests of `agro_mj.run.events` (`tipped_rows`, `unloaded_rows`, `deep_wheels`,
 `braked_rows`, `sunk_rows`, `wheel_centres_xy` with `beyond_rows`, `driving_rows`) written for
 one row (`tests/gym/test_event_screen.py` checks them against those on random rows).
@@ -78,12 +80,13 @@ def edge_extent(terrain) -> tuple[float, float, float, float]:
 
 
 @njit(cache=True)
-def screen_episode(last, window, complete, constants, sunk):
-    """Whether one of an episode's two newest rows may hold a terminal event other than the
-    chassis at rest (module docstring); ``last``: those rows (2, `LAST_COLUMNS`), ``window``:
-    its newest rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, rows), ``complete``: whether
-    the window starts at the episode's first row, ``constants``: `screen_constants`. Writes
-    into ``sunk`` (2,) whether each row is `sunk_rows`' (for `resting`)."""
+def screen_episode(last, window, complete, constants, ground_rows):
+    """Whether one of an episode's two newest rows may hold a terminal event other than one
+    of the chassis on the ground (module docstring); ``last``: those rows (2, `LAST_COLUMNS`),
+    ``window``: its newest rows over at least `STUCK_TIME` (`WINDOW_COLUMNS`, rows),
+    ``complete``: whether the window starts at the episode's first row, ``constants``:
+    `screen_constants`. Writes into ``ground_rows`` (2,) whether each row needs the chassis
+    box's clearance (`resting`): `sunk_rows`' or `unloaded_rows`' rows."""
     flag = False
     for r in range(2):
         row = last[r]
@@ -93,8 +96,8 @@ def screen_episode(last, window, complete, constants, sunk):
             unloaded += row[_FZ + w] <= 0.0
             flag |= row[_SINK + w] > constants[2]  # deeper than the radius
             in_soil |= row[_SINK + w] > 0.0
-        flag |= unloaded >= 2 or row[_MODE] == MODE_BRAKE
-        sunk[r] = unloaded <= 1 and in_soil
+        flag |= row[_MODE] == MODE_BRAKE
+        ground_rows[r] = unloaded >= 2 or in_soil  # unloaded_rows, or sunk_rows
         c, s = math.cos(row[_YAW]), math.sin(row[_YAW])
         for w in range(4):
             ax, ay = constants[3 + w], constants[7 + w]
@@ -136,15 +139,17 @@ def stuck_window(t, travel, mode, speed_cmd, complete):
     return out
 
 
-def resting(last: Rows, sunk: np.ndarray, vehicle, terrains: list) -> np.ndarray:
+def resting(last: Rows, ground_rows: np.ndarray, vehicle, terrains: list) -> np.ndarray:
     """Per episode, the chassis box within `CHASSIS_REST` (+ `MARGIN`) of the ground at one of
-    the two newest rows (``last``: (episodes, 2, columns)) that ``sunk`` (episodes, 2) marks
-    (`screen_episode`); ``terrains``: each episode's terrain."""
-    out = np.zeros(sunk.shape[0], dtype=bool)
-    if not sunk.any():
+    the two newest rows (``last``: (episodes, 2, columns)) that ``ground_rows`` (episodes, 2)
+    marks (`screen_episode`): ``bogged_down``'s chassis at rest on sunk wheels, and, a wider
+    test, ``rolled_over``'s chassis on the ground (clearance below 0); ``terrains``: each
+    episode's terrain."""
+    out = np.zeros(ground_rows.shape[0], dtype=bool)
+    if not ground_rows.any():
         return out
     for terrain, idx in _groups(terrains):
-        ep, row = np.nonzero(sunk[idx])
+        ep, row = np.nonzero(ground_rows[idx])
         if ep.size:
             rows = Rows(last.data[idx[ep], row], list(last.index))
             near = chassis_clearance(rows, vehicle, terrain.heightfield) < CHASSIS_REST + MARGIN

@@ -223,7 +223,8 @@ def test_the_compiled_stuck_screen_equals_its_array_form():
 def test_the_compiled_row_tests_equal_the_rules_row_tests(runs):
     """Random newest rows around every threshold (some NaN), on a terrain with an edge: the
     compiled screen (`screen_episode`) flags an episode where one of the rules' own row tests
-    of `agro_mj.run.events` holds at one of its two rows, and marks `sunk_rows`' rows."""
+    of `agro_mj.run.events` holds at one of its two rows (two wheels unloaded are left to the
+    chassis box's clearance), and marks `sunk_rows`' and `unloaded_rows`' rows for it."""
     from agro_mj.run.event_screen import LAST_COLUMNS, WINDOW_COLUMNS, edge_extent, screen_constants, screen_episode
 
     run = runs["bumps"]
@@ -244,12 +245,13 @@ def test_the_compiled_row_tests_equal_the_rules_row_tests(runs):
         data[name][rng.random(shape) < 0.01] = np.nan
     last = E.Rows(np.stack([data[c] for c in LAST_COLUMNS], axis=-1), LAST_COLUMNS)
     wx, wy = E.wheel_centres_xy(last, vehicle)
-    expected = (E.tipped_rows(last, vehicle) | E.unloaded_rows(last) | E.deep_wheels(last, vehicle).any(axis=-1)
+    expected = (E.tipped_rows(last, vehicle) | E.deep_wheels(last, vehicle).any(axis=-1)
                 | E.braked_rows(last) | E.beyond_rows(wx, wy, edge_extent(run.terrain))).any(axis=1)
     assert 0.1 < expected.mean() < 0.9
     constants = screen_constants(vehicle, run.terrain)
     window = np.zeros((len(WINDOW_COLUMNS), 4))  # a short episode's window: never stuck
-    sunk = np.zeros((episodes, 2), dtype=bool)
-    flags = [screen_episode(last.data[e], window, True, constants, sunk[e]) for e in range(episodes)]
+    ground_rows = np.zeros((episodes, 2), dtype=bool)
+    flags = [screen_episode(last.data[e], window, True, constants, ground_rows[e]) for e in range(episodes)]
     np.testing.assert_array_equal(flags, expected)
-    np.testing.assert_array_equal(sunk, E.sunk_rows(last))
+    np.testing.assert_array_equal(ground_rows, E.sunk_rows(last) | E.unloaded_rows(last))
+    assert 0.05 < E.unloaded_rows(last).mean() and 0.05 < (E.sunk_rows(last) & ~E.unloaded_rows(last)).mean()

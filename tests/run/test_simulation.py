@@ -192,6 +192,9 @@ def test_bench_quick_json():
                 "sweep_efficiency_2", "vector_env_steps_per_s", "vector_env_steps_per_s_multibody",
                 "vector_env_scaling_2", "prange_scaling_2"):
         assert figures[key] > 0, key
+    # resets restore their settled starts: 10-step episodes cost about 1.1-1.3x the steps alone
+    # (settling each reset, 7 ms a robot, made them 5-9x); the bound leaves a loaded machine's noise
+    assert figures["vector_env_reset_overhead"] < 2.0 and figures["vector_env_reset_overhead_multibody"] < 2.0
     # A whole run steps the same model as the bare loop plus its tyres, soil and logging, so
     # neither estimator of its efficiency (median of per-round ratios; ratio of best times) can
     # exceed 1 beyond timing noise; a unit slip between the run's and the loop's simulated time
