@@ -24,7 +24,8 @@ Figures (all keys are pinned; see each benchmark's docstring for its definition)
   ``sweep_efficiency_1``, ``sweep_efficiency_2`` (`bench_batch_sweep`, batched sweeps);
 - `agro_mj.gym.bench`: ``gym_steps_per_s`` ... (`bench_gym`); `agro_mj.bench.vector_env`:
   ``vector_env_steps_per_s``, ``vector_env_steps_per_s_multibody``, ``vector_env_scaling_2``,
-  ``prange_scaling_2``, ``vector_env_reset_overhead`` ... (`bench_vector_env`);
+  ``prange_scaling_2``, ``vector_env_reset_overhead``, ``vector_env_physics_scaling_2`` ...
+  (`bench_vector_env`);
 - registered by other packages with `register`:
   ``play_s_per_sim_s``, ``first_play_over_warm``, ``installed_first_play_over_warm`` ... (`viz`,
   when imported: the ``agro-mj`` command line loads it).

@@ -3,6 +3,8 @@ scaling over threads and its rate over the single environment (`agro_mj.gym.vect
 
 from __future__ import annotations
 
+import numpy as np
+
 from agro_mj.gym.bench import preview_actions, preview_policy
 
 
@@ -32,7 +34,9 @@ def bench_vector_env(quick: bool = False) -> dict:
     prange_scaling_2, the machine's own ceiling for vector_env_scaling_2 in the same rounds: a
     batched call of pure arithmetic (`agro_mj.bench.kernels.arithmetic_batch`, 64 items, each
     about 1/64 of the analytic vector's 1-thread step) on 2 threads over 1, its items handed
-    out one at a time as the vector's robots are (`agro_mj.batch.kernels.launch`)."""
+    out one at a time as the vector's robots are (`agro_mj.batch.kernels.launch`); and
+    vector_env_physics_scaling_2 (_multibody), the ceiling of the robots' own work: the vector
+    step's physics call alone (`_physics_only`), 2 threads over 1, in the same rounds."""
     import gymnasium
     import numpy as np
 
@@ -72,6 +76,12 @@ def bench_vector_env(quick: bool = False) -> dict:
                     vstate["obs"] = vec.step(act(vstate["obs"]))[0]
 
             cases[f"vec{threads}_{model}" if episode is None else f"short_{model}"] = run_vec
+        for threads in (1, 2):
+            vec = gymnasium.make_vec("agro_mj/PathFollow-v0", num_envs=n_envs, vectorization_mode="vector_entry_point",
+                                     model=model, threads=threads)
+            obs = vec.reset(seed=0)[0]
+            vec.step(preview_actions(vec)(obs))  # the commands its periods hold
+            cases[f"physics{threads}_{model}"] = lambda vec=vec: _physics_only(vec, vec_steps)
     times = interleaved(cases, rounds)
     for model, suffix in (("analytic", ""), ("multibody", "_multibody")):
         vec_rate = n_envs * vec_steps / best(times, f"vec2_{model}")
@@ -81,5 +91,24 @@ def bench_vector_env(quick: bool = False) -> dict:
         out[f"vector_env_over_gym{suffix}"] = round(ratio(times, f"single_{model}", f"vec2_{model}")
                                                     * n_envs * vec_steps / single_steps, 2)
         out[f"vector_env_reset_overhead{suffix}"] = round(ratio(times, f"short_{model}", f"vec2_{model}") - 1.0, 3)
+        out[f"vector_env_physics_scaling_2{suffix}"] = round(ratio(times, f"physics1_{model}", f"physics2_{model}"), 2)
     out["prange_scaling_2"] = round(ratio(times, "arith1", "arith2"), 2)
     return out
+
+
+def _physics_only(vec, steps: int) -> None:
+    """``steps`` of the physics call alone of a vector's step, as `PathFollowVectorEnv.step`
+    makes it (every robot's period with its follow-up on its thread: observation, reward, row
+    log, screen), the commands of its last step held, without the step's Python around it (no
+    action check, ends or infos). ``vec`` serves this bench only: its episodes are not ended."""
+    from agro_mj.gym.vector_steps import PERIOD
+    from agro_mj.physics.drivetrain import MODE_DRIVE
+
+    env = vec.unwrapped
+    first, moving = env.envs[0], np.ones(env.num_envs, dtype=bool)
+    idx = np.flatnonzero(moving)
+    for _ in range(steps):
+        env._t += 1.0 / first.control_hz
+        env._episodes.reserve(idx)
+        env._plants().advance(first.substeps, env._steer_cmd, env._speed_cmd, MODE_DRIVE, moving, PERIOD,
+                              env._state())

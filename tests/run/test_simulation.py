@@ -190,7 +190,7 @@ def test_bench_quick_json():
                 "play_s_per_sim_s", "sweep_runs_per_min_2", "contact_4wheel_hard_us", "mf_forces_ns",
                 "mf_forces_no_turn_slip_ns", "slip_state_ns", "atan_ns", "physics_floor_ratio", "sweep_efficiency_1",
                 "sweep_efficiency_2", "vector_env_steps_per_s", "vector_env_steps_per_s_multibody",
-                "vector_env_scaling_2", "prange_scaling_2"):
+                "vector_env_scaling_2", "prange_scaling_2", "vector_env_physics_scaling_2"):
         assert figures[key] > 0, key
     # resets restore their settled starts: 10-step episodes cost about 1.1-1.3x the steps alone
     # (settling each reset, 7 ms a robot, made them 5-9x); the bound leaves a loaded machine's noise
