@@ -67,9 +67,8 @@ def period_batch(robots, members, n, steer, speed, mode, active, done, states):
 def calm_period(which, done, n, codes, flags, ground_rows, ended) -> bool:
     """Whether no environment j with ``which[j]`` needs its end decided after its period: it
     did all n steps (``done[j]``), has no training end (``codes[j]``), and its episode has no
-    screen flag (``flags[j]``), no row for the chassis box's clearance (``ground_rows[j]``) and no
-    terminal event found before
-    (``ended[j]``) (`agro_mj.gym.episode_events.EpisodesEvents`)."""
+    screen flag (``flags[j]``), no row for the chassis box's clearance (``ground_rows[j]``) and
+    no terminal event found before (``ended[j]``) (`agro_mj.gym.episode_events.EpisodesEvents`)."""
     for j in range(which.size):
         near = ground_rows[j, 0] or ground_rows[j, 1]
         if which[j] and (done[j] < n or codes[j] != NO_END or flags[j] or near or ended[j]):

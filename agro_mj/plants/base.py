@@ -31,6 +31,7 @@ from agro_mj.physics.hitch import HITCH_CLOCK, pack_hitch
 from agro_mj.physics.wheel_ground import N_WHEEL_ROW, OPT_PRESSURE, pack_contact, pack_ground, pack_tyres
 from agro_mj.plants.chassis_bundles import Actuators, Environment
 from agro_mj.plants.initial_pose import InitialPose, settled_pose
+from agro_mj.plants.fresh_state import copy_state, restore_state
 from agro_mj.plants.parked_soil import parked_shear
 from agro_mj.plants.settled_starts import SettledStarts, plant_inputs, start_key
 from agro_mj.plants.layout import (BAD_STATE, BAD_WHEEL, CMD_MODE, CMD_SPEED, CMD_STEER, N_CMD, N_OBS, N_STATUS,
@@ -211,9 +212,7 @@ class TyreSoilPlant:
         else:
             self._settle_start(x, y, yaw)
             if key is not None and not self.settle_fault:
-                state = self._start_state()
-                if state is not None:
-                    self.settled_starts.put(key, state)
+                self.settled_starts.put(key, self._start_state())
         if speed != 0.0:
             self.cs[:] = new_chassis_state()
             # rolling onto fresh ground: no sinkage memory, no soil sheared or dug out yet
@@ -270,24 +269,18 @@ class TyreSoilPlant:
         return (*self.contact, self.cs, self.status, self.motor, self.brake, self.hitch, self.cmd, self.wheel_rows,
                 self.spin, self._row, self.warnings)
 
-    def _start_state(self):
-        """A copy of the whole state `_settle_start` leaves (None: this plant cannot restore one)."""
-        mechanics = self._mechanics_state()
-        if mechanics is None:
-            return None
-        return ([a.copy() for a in self._state_arrays()], mechanics,
-                (self.settle_time, self.start_equilibrium, self.settle_fault))
+    def _start_state(self) -> tuple:
+        """A copy of the whole state `_settle_start` leaves (`copy_state`) and the settle's results."""
+        return copy_state(self), (self.settle_time, self.start_equilibrium, self.settle_fault)
 
     def _restore_start(self, state) -> None:
         """Back to a `_start_state` copy of a plant of the same `start_key`."""
-        arrays, mechanics, (self.settle_time, self.start_equilibrium, self.settle_fault) = state
-        self._restore_mechanics(mechanics)
-        for a, saved in zip(self._state_arrays(), arrays, strict=True):
-            a[...] = saved
+        copied, (self.settle_time, self.start_equilibrium, self.settle_fault) = state
+        restore_state(self, copied)
 
     def _mechanics_state(self):
-        """A copy of the plant's own mechanics' state (None: not supported, it always settles)."""
-        return None
+        """A copy of the plant's own mechanics' state (`_restore_mechanics` takes it back)."""
+        raise NotImplementedError
 
     def _restore_mechanics(self, state) -> None:
         raise NotImplementedError

@@ -5,7 +5,9 @@ settle in its own physics before t = 0: tens of milliseconds of work that, for a
 and start pose, always ends in the same state. The runs of a batch that differ only in what
 happens after t = 0 (the speed, the driver, the duration) share it: the first plant to settle
 leaves a copy of its whole state here, and every other plant with the same `start_key`
-restores that copy instead of settling again, bit for bit what its own settle would give.
+restores that copy instead of settling again, bit for bit what its own settle would give. So
+does the same plant's later reset (a run's next pass, an environment's next episode): a settle
+starts from nothing the plant kept. The copies are `agro_mj.plants.fresh_state.copy_state`'s.
 
 The key holds everything the settled state depends on: the plant's class and physics step,
 the vehicle and the heightfield (by identity, the convention of the compiled-model cache

@@ -27,10 +27,11 @@ environment runs on the robot's thread after its physics), with the rules' own c
 (`screen_constants`); only the chassis box's clearance, which reads the terrain's heightfield,
 runs in NumPy (`resting`), for the rows `screen_episode` marks: sunk rows, and rows with two
 wheels unloaded (every episode's first row among them: no wheel load is known before the
-first step), where the one test within `CHASSIS_REST` of the ground covers both rules. The tests are the rules'
-row tests of `agro_mj.run.events` (`tipped_rows`, `unloaded_rows`, `deep_wheels`,
-`braked_rows`, `sunk_rows`, `wheel_centres_xy` with `beyond_rows`, `driving_rows`) written for
-one row (`tests/gym/test_event_screen.py` checks them against those on random rows).
+first step), where the one test within `CHASSIS_REST` of the ground covers both rules. The
+tests are the rules' row tests of `agro_mj.run.events` (`tipped_rows`, `unloaded_rows`,
+`deep_wheels`, `braked_rows`, `sunk_rows`, `wheel_centres_xy` with `beyond_rows`,
+`driving_rows`) written for one row (`tests/gym/test_event_screen.py` checks them against those
+on random rows).
 """
 
 from __future__ import annotations

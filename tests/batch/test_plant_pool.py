@@ -18,6 +18,7 @@ from agro_mj.batch.plant_pool import PlantPool
 from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import describe
 from agro_mj.run.stepper import RunStepper
+from loop_arrays import loop_arrays
 
 SHARED = (agro_mj.vehicle.Vehicle,)
 
@@ -92,7 +93,7 @@ def test_a_reused_plant_equals_a_newly_built_one_in_every_attribute_and_array(mo
     assert {mechanics, "plant['sensor_tap']['rows']", "plant['contact'][0]"} <= set(changed)
     reused = pool.take(run)
     assert reused is plant and (pool.built, pool.reused) == (1, 1)
-    views = [a.ctypes.data for a in arrays(tuple(reused.loop_args()))]
+    views = [a.ctypes.data for a in loop_arrays(tuple(reused.loop_args()))]
     assert "start_inputs" in vars(reused)  # its settled-start key, kept: the same inputs give the same key
     assert new.start_inputs == reused.start_inputs  # computed for the new plant too
     if model == "multibody":
@@ -101,17 +102,9 @@ def test_a_reused_plant_equals_a_newly_built_one_in_every_attribute_and_array(mo
         assert differences(reused, new) == ["plant['_mj'][0]", "plant['_mj'][1]"]
     else:
         assert differences(reused, new) == []
-    assert [a.ctypes.data for a in arrays(tuple(reused.loop_args()))] == views  # the loop's views stay valid
+    assert [a.ctypes.data for a in loop_arrays(tuple(reused.loop_args()))] == views  # the loop's views stay valid
     assert reused.soil_map is run.soil_map
 
-
-def arrays(value):
-    """Every array inside the nested tuples of a plant's loop arguments."""
-    if isinstance(value, np.ndarray):
-        yield value
-    elif isinstance(value, tuple):
-        for v in value:
-            yield from arrays(v)
 
 
 @pytest.mark.parametrize("model", ["multibody", "analytic"])

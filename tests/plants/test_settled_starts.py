@@ -19,6 +19,7 @@ from agro_mj.physics.drivetrain import MODE_DRIVE
 from agro_mj.plants.base import TyreSoilPlant
 from agro_mj.plants.settled_starts import SettledStarts
 from agro_mj.run.description import describe, plant_class
+from loop_arrays import loop_arrays
 
 START = (0.3, -0.2, 0.1)
 
@@ -29,14 +30,6 @@ def new_plant(starts=None, **kwargs):
     plant.settled_starts = starts
     return plant
 
-
-def arrays(value):
-    """Every array inside the nested tuples of the plant's loop arguments."""
-    if isinstance(value, np.ndarray):
-        yield value
-    elif isinstance(value, tuple):
-        for v in value:
-            yield from arrays(v)
 
 
 def mjdata_state(plant) -> np.ndarray:
@@ -49,7 +42,7 @@ def mjdata_state(plant) -> np.ndarray:
 
 
 def assert_same_bits(a, b):
-    arrays_a, arrays_b = list(arrays(tuple(a.loop_args()))), list(arrays(tuple(b.loop_args())))
+    arrays_a, arrays_b = list(loop_arrays(tuple(a.loop_args()))), list(loop_arrays(tuple(b.loop_args())))
     assert len(arrays_a) == len(arrays_b)
     for x, y in zip(arrays_a, arrays_b):
         assert x.dtype == y.dtype and x.shape == y.shape
@@ -72,10 +65,10 @@ def test_a_restored_start_equals_the_plants_own_settle_bit_for_bit_and_so_do_its
     first = new_plant(starts, model=model)
     first.reset(*START, 3.0)  # another speed: set after the settle, not part of the key
     restored = new_plant(starts, model=model)
-    views = [a.ctypes.data for a in arrays(tuple(restored.loop_args()))]
+    views = [a.ctypes.data for a in loop_arrays(tuple(restored.loop_args()))]
     restored.reset(*START, 1.5)
     assert (starts.misses, starts.hits, len(starts)) == (1, 1, 1)
-    assert [a.ctypes.data for a in arrays(tuple(restored.loop_args()))] == views  # the loop's views stay valid
+    assert [a.ctypes.data for a in loop_arrays(tuple(restored.loop_args()))] == views  # the loop's views stay valid
     assert_same_bits(restored, fresh)
     for plant in (fresh, restored):
         for _ in range(5):
